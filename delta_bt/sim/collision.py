@@ -1,0 +1,194 @@
+"""Collision queries of the simulated world with python-fcl.
+
+Bodies: the robot's primitive link shapes (from the URDF), the scene's fixtures (boxes and
+cylinders) and the objects (their meshes as BVH models). A held object travels with the tool.
+
+Resting contact: an object standing on a support touches it exactly, which an exact contact
+query cannot tell from a collision. Object collision meshes are therefore lifted by
+``CONTACT_MARGIN`` (1 mm) in their own frame: resting objects never report contact with their
+support, while anything pressing 1 mm or more into a surface does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+
+from delta_bt.types import Contact
+from delta_bt.world.objects import ObjectModel
+from delta_bt.world.robot_config import Robot
+from delta_bt.world.robot_model import CollisionShape
+from delta_bt.world.scene import Fixture
+
+#: Lift (m) of object collision meshes above their base, see the module docstring.
+CONTACT_MARGIN = 0.001
+
+
+def _primitive(kind: str, dims: tuple[float, ...]) -> fcl.CollisionGeometry:
+    if kind == "box":
+        return fcl.Box(*dims)
+    if kind == "cylinder":
+        return fcl.Cylinder(dims[0], dims[1])
+    return fcl.Sphere(dims[0])
+
+
+def _transform(T: np.ndarray) -> fcl.Transform:
+    return fcl.Transform(T[:3, :3], T[:3, 3])
+
+
+@dataclass
+class _Body:
+    name: str
+    obj: fcl.CollisionObject
+    T_offset: np.ndarray  # shape pose in the body's frame (link frame, object frame)
+
+
+class CollisionWorld:
+    """Contact queries between the robot (with any held object) and the rest of the world.
+
+    Args:
+        robot: the loaded robot.
+        fixtures: the scene's fixtures.
+        objects: object name -> its catalogue model.
+
+    The base link never moves, so it is left out of the world query (it stands on its mount);
+    held objects are still checked against it.
+    """
+
+    def __init__(self, robot: Robot, fixtures: dict[str, Fixture], objects: dict[str, ObjectModel]) -> None:
+        self.robot = robot
+        self._links = [self._link_body(s) for s in robot.model.shapes]
+        self._static_links = {robot.model.root}
+        self._geometries: list[fcl.CollisionGeometry] = []
+        self._names: dict[int, str] = {}  # id of each world geometry -> body name, to read contacts
+        self._fixtures = {name: self._world_body(name, _primitive(f.kind, f.dims), f.T_world_fixture)
+                          for name, f in fixtures.items()}
+        lift = np.eye(4)
+        lift[2, 3] = CONTACT_MARGIN
+        self._objects = {name: self._world_body(name, self._bvh(m), lift, lift) for name, m in objects.items()}
+        gripper_links = {robot.config.tool_frame, robot.config.flange_frame, "gripper_base_link",
+                         *(robot.model.joint(j).child for j in robot.config.gripper.finger_joints)}
+        self._gripper_links = gripper_links
+        self._self_pairs = [(a, b) for a, b in robot.config.collision_pairs]
+        self._held: str | None = None
+        self._T_tool_held = np.eye(4)
+        self._world = fcl.DynamicAABBTreeCollisionManager()
+        self._world.registerObjects([b.obj for b in self._fixtures.values()] + [b.obj for b in self._objects.values()])
+        self._world.setup()
+
+    def _world_body(self, name: str, geometry: fcl.CollisionGeometry, T_world: np.ndarray,
+                    T_offset: np.ndarray | None = None) -> _Body:
+        self._names[id(geometry)] = name
+        self._geometries.append(geometry)  # keep each geometry alive and its id unique
+        return _Body(name, fcl.CollisionObject(geometry, _transform(T_world)),
+                     np.eye(4) if T_offset is None else T_offset)
+
+    @staticmethod
+    def _bvh(model: ObjectModel) -> fcl.BVHModel:
+        bvh = fcl.BVHModel()
+        mesh = model.mesh
+        bvh.beginModel(len(mesh.vertices), len(mesh.faces))
+        bvh.addSubModel(mesh.vertices, mesh.faces)
+        bvh.endModel()
+        return bvh
+
+    def _link_body(self, shape: CollisionShape) -> _Body:
+        return _Body(shape.link, fcl.CollisionObject(_primitive(shape.kind, shape.dims)), shape.T_link_shape)
+
+    # -- world state ---------------------------------------------------------------------------
+    def set_object_pose(self, name: str, T_world_object: np.ndarray) -> None:
+        """Move object ``name`` (its canonical frame) to ``T_world_object``."""
+        body = self._objects[name]
+        body.obj.setTransform(_transform(T_world_object @ body.T_offset))
+        if name != self._held:
+            self._world.update(body.obj)
+
+    def attach(self, name: str, T_tool_object: np.ndarray) -> None:
+        """Carry object ``name`` with the tool frame; it leaves the static world."""
+        self._held = name
+        self._T_tool_held = T_tool_object.copy()
+        self._world.unregisterObject(self._objects[name].obj)
+        self._world.update()
+
+    def detach(self, T_world_object: np.ndarray) -> None:
+        """Put the held object back into the world at ``T_world_object``."""
+        if self._held is None:
+            return
+        name, self._held = self._held, None
+        self._world.registerObject(self._objects[name].obj)
+        self.set_object_pose(name, T_world_object)
+        self._world.update()
+
+    # -- queries -------------------------------------------------------------------------------
+    def robot_contacts(self, link_poses: dict[str, np.ndarray], first_only: bool = True) -> list[Contact]:
+        """Contacts of the robot (links and held object) with the world and with itself.
+
+        Args:
+            link_poses: ``T_world_link`` of every link (from :meth:`Robot.link_poses`).
+            first_only: stop at the first contact found.
+        """
+        contacts: list[Contact] = []
+        moving = []
+        for body in self._links:
+            body.obj.setTransform(_transform(link_poses[body.name] @ body.T_offset))
+            if body.name not in self._static_links:
+                moving.append(body)
+        if self._held is not None:
+            held = self._objects[self._held]
+            T_world_object = link_poses[self.robot.config.tool_frame] @ self._T_tool_held
+            held.obj.setTransform(_transform(T_world_object @ held.T_offset))
+            moving.append(held)
+        request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
+        for body in moving:
+            data = fcl.CollisionData(request=request)
+            self._world.collide(body.obj, data, fcl.defaultCollisionCallback)
+            if data.result.is_collision:
+                c = data.result.contacts[0]
+                other = self._names.get(id(c.o1)) or self._names.get(id(c.o2), "?")
+                contacts.append(Contact(body.name, other, tuple(float(v) for v in c.pos)))
+                if first_only:
+                    return contacts
+        contacts.extend(self._self_contacts(first_only and not contacts))
+        return contacts[:1] if first_only else contacts
+
+    def _self_contacts(self, first_only: bool) -> list[Contact]:
+        by_link: dict[str, list[_Body]] = {}
+        for body in self._links:
+            by_link.setdefault(body.name, []).append(body)
+        found = []
+        pairs = [(by_link.get(a, []), by_link.get(b, [])) for a, b in self._self_pairs]
+        if self._held is not None:
+            held = [self._objects[self._held]]
+            pairs += [(held, bodies) for link, bodies in by_link.items() if link not in self._gripper_links]
+        for group_a, group_b in pairs:
+            for a in group_a:
+                for b in group_b:
+                    contact = self._collide(a, b)
+                    if contact is not None:
+                        found.append(contact)
+                        if first_only:
+                            return found
+        return found
+
+    @staticmethod
+    def _collide(a: _Body, b: _Body) -> Contact | None:
+        request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
+        result = fcl.CollisionResult()
+        if fcl.collide(a.obj, b.obj, request, result) and result.contacts:
+            return Contact(a.name, b.name, tuple(float(v) for v in result.contacts[0].pos))
+        return None
+
+    def object_contacts(self, name: str, T_world_object: np.ndarray) -> list[Contact]:
+        """Contacts of object ``name`` placed at ``T_world_object`` with fixtures and other objects."""
+        probe = self._objects[name]
+        saved = probe.obj.getTransform()
+        probe.obj.setTransform(_transform(T_world_object @ probe.T_offset))
+        found = []
+        for other in list(self._fixtures.values()) + [b for n, b in self._objects.items() if n != name]:
+            contact = self._collide(probe, other)
+            if contact is not None:
+                found.append(contact)
+        probe.obj.setTransform(saved)
+        return found

@@ -1,0 +1,61 @@
+import numpy as np
+import pytest
+
+from delta_bt.world.objects import ObjectModel, ObjectSpec
+
+
+def test_nine_objects_six_transparent(catalogue):
+    assert len(catalogue) == 9
+    materials = [o.spec.material for o in catalogue.values()]
+    assert materials.count("transparent") == 6 and materials.count("opaque") == 3
+
+
+@pytest.mark.parametrize("name", ["wine_glass", "beaker", "erlenmeyer_flask", "graduated_cylinder", "glass_bottle",
+                                  "measuring_cup", "cola_bottle", "juice_bottle", "mug"])
+def test_meshes_are_watertight_in_the_canonical_frame(catalogue, name):
+    obj = catalogue[name]
+    mesh = obj.mesh
+    assert mesh.is_watertight and mesh.volume > 0
+    lo, hi = mesh.bounds
+    assert lo[2] == pytest.approx(0.0, abs=1e-9) and hi[2] == pytest.approx(obj.height)
+    if obj.rotationally_symmetric:
+        np.testing.assert_allclose((lo[:2] + hi[:2]) / 2, [0.0, 0.0], atol=1e-3)
+    assert obj.has_opening and obj.capacity_ml > 50
+    lo_band, hi_band = obj.spec.grasp_band
+    widths = 2 * np.asarray(obj.outer_radius_at(np.linspace(lo_band, hi_band, 20)))
+    assert widths.max() < 0.106, "the grasp band must fit the 106 mm stroke"
+
+
+def test_capacity_matches_a_cylinder(catalogue):
+    beaker = catalogue["beaker"]  # inner radius 33 mm from 3 mm to 100 mm
+    assert beaker.capacity_ml == pytest.approx(np.pi * 0.033**2 * 0.097 * 1e6, rel=2e-3)
+    assert beaker.liquid_height(np.pi * 0.033**2 * 0.05 * 1e6) == pytest.approx(0.053, abs=5e-4)
+
+
+def test_pour_threshold_falls_as_the_container_fills(catalogue):
+    beaker = catalogue["beaker"]
+    thresholds = [beaker.pour_threshold(v) for v in (20, 100, 200, 300)]
+    assert all(a > b for a, b in zip(thresholds, thresholds[1:]))
+    # Full to the rim: pours at once; empty: never.
+    assert beaker.pour_threshold(beaker.capacity_ml) == pytest.approx(0.0, abs=1e-6)
+    assert beaker.pour_threshold(0.0) == pytest.approx(np.pi)
+
+
+def test_mug_has_a_handle_and_no_symmetry(catalogue):
+    mug = catalogue["mug"]
+    assert not mug.rotationally_symmetric
+    assert mug.mesh.bounds[1][0] > mug.rim_outer_radius + 0.02
+
+
+def test_bad_profiles_are_refused():
+    with pytest.raises(ValueError, match="start at"):
+        ObjectSpec("x", "opaque", (1, 1, 1, 1), ((0.01, 0), (0.02, 0), (0.02, 0.1), (0, 0.1)), (0.0, 0.05))
+    with pytest.raises(ValueError, match="grasp_band"):
+        ObjectSpec("x", "opaque", (1, 1, 1, 1), ((0, 0), (0.02, 0), (0.02, 0.1), (0, 0.1)), (0.05, 0.2))
+
+
+def test_solid_objects_have_no_opening():
+    solid = ObjectModel("block", ObjectSpec("x", "opaque", (1, 1, 1, 1), ((0, 0), (0.02, 0), (0.02, 0.1), (0, 0.1)),
+                                            (0.0, 0.05)))
+    assert not solid.has_opening and solid.capacity_ml == 0.0
+    assert solid.mesh.is_watertight

@@ -21,7 +21,7 @@ def _scene_show(args: argparse.Namespace) -> int:
         return 0
     print(f"scene {scene.name} ({scene.source}, seed {scene.seed if scene.seed is not None else 'nominal'})")
     if scene.spec.task is not None:
-        print(f"  task: {scene.spec.task.family}: {scene.spec.task.instruction}")
+        print(f"  task: {scene.spec.task.family}: {scene.instruction()}")
     print("  objects:")
     for obj in scene.objects.values():
         x, y, z = obj.T_world_object[:3, 3]
@@ -49,9 +49,9 @@ def _bench_sim(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from delta_bt.sim import scripted
+    from delta_bt.eval import demo
 
-    return scripted.main(args.seed)
+    return demo.main(args.seed)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -75,8 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(func=_bench_sim)
 
-    demo = commands.add_parser("demo", help="run a scripted pour in the chemical-lab simulation")
-    demo.add_argument("--seed", type=int, default=None)
+    demo = commands.add_parser("demo", help="run a hand-scripted chemical-lab task in the simulator")
+    demo.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
     demo.set_defaults(func=_demo)
     return parser
 

@@ -23,10 +23,10 @@ mount: table
 boxes:
   - {name: table, size: [1.4, 1.6, 0.04], position: [0.45, 0.0, -0.02]}
 cylinders:
-  - {name: coaster, radius: 0.05, height: 0.005, position: [0.45, 0.25, 0.0]}
+  - {name: coaster, radius: 0.05, height: 0.005, position: [0.62, 0.25, 0.0]}
 locations:
-  - {name: table_area, surface: table, center: [0.5, 0.0], size: [0.4, 0.8]}
-  - {name: coaster, surface: coaster, center: [0.45, 0.25], size: [0.08, 0.08]}
+  - {name: table_area, surface: table, center: [0.65, 0.0], size: [0.4, 0.8]}
+  - {name: coaster, surface: coaster, center: [0.62, 0.25], size: [0.08, 0.08]}
 objects:
   - {name: beaker, type: beaker, location: table_area, position: [0.0, 0.0], liquid: {blue: 60}}
   - {name: cup, type: measuring_cup, location: table_area, position: [0.0, -0.22], liquid: {yellow: 60}}

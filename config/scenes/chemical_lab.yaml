@@ -7,15 +7,16 @@ mount: lab_bench
 task:
   family: chemical_lab
   instruction: "Can you make {color} liquid in the {target}?"
-  parameters: {color: green, target: cylinder}
+  parameters: {color: green}
 boxes:
   - {name: lab_bench, size: [1.4, 1.6, 0.04], position: [0.45, 0.0, -0.02], color: [0.85, 0.85, 0.85, 1.0]}
 locations:
-  - {name: lab_area, surface: lab_bench, center: [0.52, 0.0], size: [0.36, 0.64]}
+  - {name: lab_area, surface: lab_bench, center: [0.60, 0.0], size: [0.36, 0.64]}
   - {name: staging_area, surface: lab_bench, center: [0.30, -0.40], size: [0.2, 0.2]}
 objects:
   - name: cylinder
     type: graduated_cylinder
+    role: target
     location: lab_area
     position: [0.06, 0.0]
     vary: {x: [-0.015, 0.015], y: [-0.015, 0.015], yaw: [-3.14159, 3.14159]}

@@ -8,7 +8,6 @@ mount: table
 task:
   family: tight_shelf
   instruction: "Place the {target} from the shelf onto the coaster."
-  parameters: {target: target}
 boxes:
   - {name: table, size: [1.4, 1.6, 0.04], position: [0.45, 0.0, -0.02], color: [0.55, 0.45, 0.35, 1.0]}
 cylinders:
@@ -22,8 +21,8 @@ locations:
   - {name: shelf, surface: shelf/bottom, center: [0.625, 0.0], size: [0.25, 0.345]}
   - {name: coaster, surface: coaster, center: [0.35, 0.32], size: [0.07, 0.07]}
 objects:
-  - name: target
-    type: beaker
+  - type: beaker
+    role: target
     choices: [wine_glass, beaker, glass_bottle]
     location: shelf
     position: [-0.07, 0.0]          # offset (m) from the location centre: 55 mm behind the shelf's front edge

@@ -33,7 +33,7 @@ class ToolIK:
         seed: seed of the restarts' random generator (results are deterministic).
     """
 
-    def __init__(self, robot: Robot, restarts: int = 12, seed: int = 0) -> None:
+    def __init__(self, robot: Robot, restarts: int = 24, seed: int = 0) -> None:
         self.robot = robot
         self.restarts = restarts
         self.seed = seed

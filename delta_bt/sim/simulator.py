@@ -66,6 +66,8 @@ class KinematicSimulator(RobotInterface):
         objects = scene.copy_objects()
         self.collision = CollisionWorld(self.robot, scene.fixtures, {n: o.model for n, o in objects.items()})
         self.state = SimState(self.robot.named(start), self.robot.config.gripper.max_width, objects)
+        self._poured: dict[str, float] = {}  # mL per receiver during the current execution
+        self._lost = 0.0  # mL poured outside any opening during the current execution
         for name, obj in objects.items():
             self.collision.set_object_pose(name, obj.T_world_object)
 
@@ -103,7 +105,8 @@ class KinematicSimulator(RobotInterface):
         """``T_world_tool`` now."""
         return self.robot.tool_pose(self.state.q)
 
-    def contacts(self, q: np.ndarray | None = None, width: float | None = None, first_only: bool = True) -> list[Contact]:
+    def contacts(self, q: np.ndarray | None = None, width: float | None = None,
+                 first_only: bool = True) -> list[Contact]:
         """Collisions of the robot (and held object) at ``q`` (rad) and ``width`` (m); default: now."""
         q = self.state.q if q is None else np.asarray(q, dtype=float)
         width = self.state.width if width is None else width
@@ -143,12 +146,14 @@ class KinematicSimulator(RobotInterface):
         poses = self.robot.link_poses_batch(Q, self.state.width)
         tool = self.robot.config.tool_frame
         start_time, poured, spilled_before = self.state.time, 0.0, self.state.spilled_ml
+        self._poured, self._lost = {}, 0.0
         previous_t = t[0]
         for k in range(len(Q)):
             link_poses = {name: stack[k] for name, stack in poses.items()}
             contacts = self.collision.robot_contacts(link_poses)
             if contacts:
                 motion = link_poses[tool][:3, 3] - (poses[tool][k - 1][:3, 3] if k else self.tool_pose()[:3, 3])
+                self._report_pours(self.state.held)
                 self._on_collision(contacts[0], motion)
                 return ExecutionResult(False, f"collision between '{contacts[0].body_a}' and '{contacts[0].body_b}'",
                                        float(previous_t - t[0]), contacts[0], self.state.spilled_ml - spilled_before,
@@ -161,6 +166,7 @@ class KinematicSimulator(RobotInterface):
                 held = self.state.objects[self.state.held]
                 held.T_world_object = link_poses[tool] @ self.state.T_tool_held
                 poured += self._pour(held, dt)
+        self._report_pours(self.state.held)
         return ExecutionResult(True, "", trajectory.duration, None, self.state.spilled_ml - spilled_before, poured)
 
     def _refusal(self, trajectory: JointTrajectory) -> str:
@@ -220,7 +226,8 @@ class KinematicSimulator(RobotInterface):
         spout = rules.spout_point(source, source.T_world_object)
         target_name = rules.receiver(spout, source.name, self.state.objects, self.config.pour)
         if target_name is None:
-            self._spill(amount, f"poured from '{source.name}' outside any opening")
+            self.state.spilled_ml += amount
+            self._lost += amount
             return 0.0
         target = self.state.objects[target_name]
         room = max(0.0, target.model.capacity_ml - target.liquid.volume_ml)
@@ -228,9 +235,15 @@ class KinematicSimulator(RobotInterface):
         target.liquid.add({c: v * share for c, v in taken.items()})
         if share < 1.0:
             self._spill(amount * (1.0 - share), f"'{target_name}' overflowed")
-        if not self.state.events or self.state.events[-1].kind != "pour" or target_name not in self.state.events[-1].detail:
-            self._event("pour", f"'{source.name}' into '{target_name}'")
+        self._poured[target_name] = self._poured.get(target_name, 0.0) + amount * share
         return amount * share
+
+    def _report_pours(self, source: str | None) -> None:
+        for target, ml in self._poured.items():
+            self._event("pour", f"{ml:.2f} mL from '{source}' into '{target}'")
+        if self._lost > 0.0:
+            self._event("spill", f"{self._lost:.2f} mL poured from '{source}' outside any opening")
+        self._poured, self._lost = {}, 0.0
 
     # -- gripper -------------------------------------------------------------------------------
     def close_gripper(self) -> GripperResult:

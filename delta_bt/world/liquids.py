@@ -77,7 +77,7 @@ class Liquid:
         if total <= 0.0 or ml <= 0.0:
             return {}
         share = min(ml, total) / total
-        taken = {c: v * share for c, v in self.volumes.items()}
+        taken = {c: float(v * share) for c, v in self.volumes.items()}
         self.volumes = {c: v - taken[c] for c, v in self.volumes.items() if v - taken[c] > 1e-9}
         return taken
 

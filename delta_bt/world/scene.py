@@ -82,12 +82,14 @@ class PlacedObject:
     liquid: Liquid = field(default_factory=Liquid)
     location: str | None = None
     upright: bool = True
+    role: str = ""
 
     def to_dict(self, colors: ColorTable) -> dict:
         """JSON-friendly description."""
         return {
             "name": self.name,
             "type": self.type,
+            "role": self.role,
             "category": self.model.spec.category,
             "material": self.model.spec.material,
             "location": self.location,
@@ -118,7 +120,22 @@ class Scene:
     def copy_objects(self) -> dict[str, PlacedObject]:
         """A deep copy of the objects' states (models shared), for a simulator to own."""
         return {name: PlacedObject(o.name, o.type, o.model, o.T_world_object.copy(), copy.deepcopy(o.liquid),
-                                   o.location, o.upright) for name, o in self.objects.items()}
+                                   o.location, o.upright, o.role) for name, o in self.objects.items()}
+
+    def role(self, role: str) -> PlacedObject | None:
+        """The object with ``role`` (e.g. ``target``), if any."""
+        return next((o for o in self.objects.values() if o.role == role), None)
+
+    def instruction(self, **overrides: str) -> str:
+        """The task's instruction for this trial, e.g. 'Place the wine glass from the shelf onto the coaster.'"""
+        if self.spec.task is None:
+            return ""
+        fields = dict(self.spec.task.parameters)
+        target = self.role("target")
+        if target is not None:
+            fields.setdefault("target", target.name.replace("_", " "))
+        fields.update(overrides)
+        return self.spec.task.instruction.format(**fields)
 
     def to_dict(self) -> dict:
         """JSON-friendly description (``delta-bt scene show --json``)."""
@@ -127,7 +144,7 @@ class Scene:
             "source": self.source,
             "seed": self.seed,
             "task": None if self.spec.task is None else {"family": self.spec.task.family,
-                                                          "instruction": self.spec.task.instruction},
+                                                          "instruction": self.instruction()},
             "objects": [o.to_dict(self.colors) for o in self.objects.values()],
             "locations": list(self.locations),
             "location_details": {
@@ -278,7 +295,7 @@ def _draw(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, ObjectModel
         if liquid.volume_ml > model.capacity_ml:
             raise doc.error(("objects", i, "liquid"), f"{liquid.volume_ml:.0f} mL exceeds the capacity of '{kind}' "
                             f"({model.capacity_ml:.0f} mL)", SceneError)
-        objects[name] = PlacedObject(name, kind, model, T, liquid, entry.location)
+        objects[name] = PlacedObject(name, kind, model, T, liquid, entry.location, role=entry.role)
     return objects
 
 

@@ -99,6 +99,7 @@ class ObjectEntry:
     ``type`` is a catalogue name; ``choices`` (optional) the catalogue names a trial draws from
     instead. ``name`` defaults to the drawn type. ``position`` is (x, y) on the ``location``'s
     surface. ``liquid`` gives mL per colour. ``optional`` objects are left out of half the trials.
+    ``role`` marks the object a task instruction is about (``target``).
     """
 
     type: str
@@ -110,11 +111,13 @@ class ObjectEntry:
     liquid: dict[str, float] = field(default_factory=dict)
     vary: VariationSpec = field(default_factory=VariationSpec)
     optional: bool = False
+    role: str = ""
 
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """The paper task a scene is built for, with its instruction template."""
+    """The paper task a scene is built for, with its instruction template: ``{target}`` stands for
+    the object with role ``target``; other ``{fields}`` come from ``parameters``."""
 
     family: Literal["tight_shelf", "chemical_lab", "grocery_stocking"]
     instruction: str

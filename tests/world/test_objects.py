@@ -1,3 +1,5 @@
+import itertools
+
 import numpy as np
 import pytest
 
@@ -35,7 +37,7 @@ def test_capacity_matches_a_cylinder(catalogue):
 def test_pour_threshold_falls_as_the_container_fills(catalogue):
     beaker = catalogue["beaker"]
     thresholds = [beaker.pour_threshold(v) for v in (20, 100, 200, 300)]
-    assert all(a > b for a, b in zip(thresholds, thresholds[1:]))
+    assert all(a > b for a, b in itertools.pairwise(thresholds))
     # Full to the rim: pours at once; empty: never.
     assert beaker.pour_threshold(beaker.capacity_ml) == pytest.approx(0.0, abs=1e-6)
     assert beaker.pour_threshold(0.0) == pytest.approx(np.pi)

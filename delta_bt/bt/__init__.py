@@ -1,0 +1,1 @@
+"""Behavior-tree executive: behaviours, plan-to-tree compiler, YAML trees, blackboard."""

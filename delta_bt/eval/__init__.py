@@ -1,0 +1,1 @@
+"""Evaluation: benchmarks, scripted reference runs, task episodes and reports."""

@@ -1,0 +1,1 @@
+"""Perception: stereo depth, segmentation, 6D pose, point clouds."""

@@ -1,0 +1,1 @@
+"""Skills: trajectory and mesh databases, demonstration parsing, retargeting."""

@@ -1,0 +1,1 @@
+"""Scene model, robot description and state, robot/camera interfaces."""

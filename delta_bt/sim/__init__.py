@@ -1,1 +1,1 @@
-"""Kinematic simulator (SIMULATION): implements the world interfaces; collision, grasp, place and pour rules."""
+"""Kinematic simulator (SIMULATION): implements the world interfaces with collision, grasp, place and pour rules."""

@@ -49,3 +49,11 @@ class UnknownNameError(DeltaBTError, KeyError):
 
 class SimulationError(DeltaBTError):
     """A simulator request that cannot be carried out (bad trajectory shape, bad state)."""
+
+
+class PlanningError(DeltaBTError):
+    """The task planner cannot produce a plan (bad domain, untranslatable or unrepairable plan)."""
+
+
+class DomainError(PlanningError):
+    """The PDDL domain file is missing, malformed or outside what delta-bt's planner handles."""

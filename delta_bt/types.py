@@ -139,3 +139,14 @@ class GripperResult:
     width: float
     held_object: str | None
     reason: str = ""
+
+
+@dataclass(frozen=True)
+class GroundAction:
+    """A ground PDDL action: its (lower-case) name and every argument, e.g. ``(pick cola shelf)``."""
+
+    name: str
+    args: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name, *self.args)) + ")"

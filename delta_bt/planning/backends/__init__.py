@@ -1,0 +1,43 @@
+"""Planner backends, by name: ``rules`` (offline default), ``openai``, ``replay``."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from delta_bt.errors import UnknownNameError
+from delta_bt.planning.backends.base import PlannerBackend, PlanningContext, Proposal
+
+
+def _rules(**_: object) -> PlannerBackend:
+    from delta_bt.planning.backends.rules import RulesBackend
+
+    return RulesBackend()
+
+
+def _openai(config: str | None = None, **_: object) -> PlannerBackend:
+    from delta_bt.planning.backends.openai import OpenAIBackend, load_openai_config
+
+    return OpenAIBackend(load_openai_config(config))
+
+
+def _replay(replay: str | None = None, **_: object) -> PlannerBackend:
+    from delta_bt.errors import PlanningError
+    from delta_bt.planning.backends.replay import ReplayBackend
+
+    if not replay:
+        raise PlanningError("the replay planner needs a file of recorded replies (--replay FILE)")
+    return ReplayBackend(replay)
+
+
+#: name -> factory(**options). Feeds the CLI's choices and the tests.
+BACKENDS: dict[str, Callable[..., PlannerBackend]] = {"rules": _rules, "openai": _openai, "replay": _replay}
+
+
+def make_backend(name: str, **options: object) -> PlannerBackend:
+    """The backend called ``name``; options: ``config`` (openai), ``replay`` (replay file)."""
+    if name not in BACKENDS:
+        raise UnknownNameError("planner", name, list(BACKENDS))
+    return BACKENDS[name](**options)
+
+
+__all__ = ["BACKENDS", "PlannerBackend", "PlanningContext", "Proposal", "make_backend"]

@@ -1,0 +1,50 @@
+"""Prompt texts for VLM planners (``config/prompts/*.yaml``), rendered from a planning context."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from delta_bt import config
+from delta_bt.planning.backends.base import PlanningContext
+
+PROMPTS = config.CONFIG_ROOT / "prompts"
+
+
+@dataclass(frozen=True)
+class TaskPrompt:
+    """``task_planning.yaml``: the system text, the context, the task and the retry feedback templates."""
+
+    system: str
+    context: str
+    task: str
+    feedback: str
+
+
+def load_task_prompt(path: str | Path | None = None) -> TaskPrompt:
+    """Read the task-planning prompt templates."""
+    return config.load(TaskPrompt, Path(path) if path is not None else PROMPTS / "task_planning.yaml")
+
+
+def render(prompt: TaskPrompt, context: PlanningContext, feedback: list[str], last_plan: str) -> list[dict]:
+    """Chat messages: system, then context + task, then (on a retry) errors and the invalid plan."""
+    state = context.state
+    robot_state = "\n".join([
+        f"- camera facing: {state.facing}",
+        f"- holding: {state.held or 'nothing'}",
+        f"- saved objects: {', '.join(sorted(state.saved)) or 'none'}",
+        f"- joint configuration: {'ready' if state.arm_ready else 'needs InitPose before perceiving'}",
+    ])
+    actions = "\n".join(f"- {s.signature}" for s in context.domain.actions.values())
+    fixtures = ", ".join(sorted({f.split('/')[0] for f in context.scene.fixtures}))
+    objects = ", ".join(
+        f"{name} ({o.model.spec.material} {o.type.replace('_', ' ')}"
+        + (f", holding {o.liquid.color(context.scene.colors)} liquid" if o.liquid.volume_ml > 0 else "")
+        + (f", at {next((a[2] for a in context.problem.init if a[0] == 'at' and a[1] == name), 'unknown')}") + ")"
+        for name, o in context.scene.objects.items() if name in context.problem.items)
+    user = prompt.context.format(robot_state=robot_state, actions=actions,
+                                 locations=", ".join(context.problem.locations), fixtures=fixtures, objects=objects)
+    user += "\n\n" + prompt.task.format(instruction=context.instruction)
+    if feedback:
+        user += "\n\n" + prompt.feedback.format(errors="\n".join(f"- {e}" for e in feedback), plan=last_plan or "(none)")
+    return [{"role": "system", "content": prompt.system}, {"role": "user", "content": user}]

@@ -1,0 +1,148 @@
+"""Plan refinement: backend -> translation -> grounded search, with errors fed back.
+
+Refinement happens in the paper's two cases: (1) translation errors, fed back as
+``Failed to create {action} instance: {error}.``; (2) search failures, fed back as the unmet
+preconditions with the partial plan. It iterates until a fully grounded plan comes out or the
+iteration budget (default 10) is spent; every iteration is logged.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+from delta_bt.errors import PlanningError
+from delta_bt.planning.backends.base import PlannerBackend, PlanningContext
+from delta_bt.planning.domain import Atom, Domain, load_domain
+from delta_bt.planning.problem import problem_from_scene
+from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step
+from delta_bt.planning.translator import ReplyFormatError, TranslationError, translate
+from delta_bt.types import GroundAction
+from delta_bt.world.robot_state import RobotState
+from delta_bt.world.scene import Scene
+
+log = logging.getLogger(__name__)
+DEFAULT_ITERATIONS = 10
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """One round: what the backend proposed and what went wrong (empty when it succeeded)."""
+
+    number: int
+    proposal: str
+    errors: tuple[str, ...]
+    seconds: float
+
+
+@dataclass(frozen=True)
+class PlanOutcome:
+    """A grounded plan and how it was reached."""
+
+    plan: tuple[GroundAction, ...]
+    steps: tuple[Step, ...]
+    skeleton: tuple[Step, ...]
+    goal: frozenset[Atom]
+    iterations: tuple[Iteration, ...]
+    search: SearchResult
+    resolved_names: dict[str, str] = field(default_factory=dict)
+
+
+class RefinementError(PlanningError):
+    """No grounded plan within the iteration budget; ``iterations`` holds every round."""
+
+    def __init__(self, message: str, iterations: tuple[Iteration, ...], last: SearchResult | None) -> None:
+        self.iterations = iterations
+        self.last = last
+        super().__init__(message)
+
+
+def search_feedback(domain: Domain, result: SearchResult) -> str:
+    """The message for a failed search: the unmet preconditions and the partial plan."""
+    partial = " ".join(str(a) for a in result.plan) or "(empty)"
+    return (f"Precondition error: {result.failure.describe(domain)}. No connecting actions satisfy it. "
+            f"Partial plan: {partial}.")
+
+
+def skeleton_goal(domain: Domain, steps: tuple[Step, ...], final: frozenset[Atom]) -> frozenset[Atom]:
+    """Goal atoms implied by a plan: the key actions' effects on objects that still hold at the end."""
+    wanted = {"at", "poured", "in-front-of", "between", "holding"}
+    goal = set()
+    for step in steps:
+        schema = domain.actions[step.name]
+        if schema.is_key:
+            goal.update(a for a in final if a[0] in wanted and step.args and a[1] == step.args[0])
+    return frozenset(goal)
+
+
+def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_iterations: int = DEFAULT_ITERATIONS,
+                         feasibility: Feasibility | None = None, max_nodes: int | None = None) -> PlanOutcome:
+    """Ask ``backend`` for a skeleton and ground it, refining on errors.
+
+    Raises:
+        RefinementError: when no iteration produced a grounded plan.
+        PlanningError: when the backend itself cannot plan (e.g. the rules parser does not
+            understand the instruction, or the endpoint fails).
+    """
+    search = GroundedSearch(context.domain, context.problem.objects,
+                            **({"max_nodes": max_nodes} if max_nodes else {}), feasibility=feasibility)
+    feedback: list[str] = []
+    rounds: list[Iteration] = []
+    last_result: SearchResult | None = None
+    previous_text = None
+    for number in range(1, max_iterations + 1):
+        started = time.perf_counter()
+        try:
+            proposal = backend.propose(context, feedback)
+        except ReplyFormatError as exc:
+            feedback = [str(exc)]
+            rounds.append(Iteration(number, "", tuple(feedback), time.perf_counter() - started))
+            log.info("planning iteration %d: unreadable reply: %s", number, exc)
+            continue
+        try:
+            steps, resolved = translate(context.domain, context.problem, list(proposal.steps))
+        except TranslationError as exc:
+            feedback = exc.messages
+            rounds.append(Iteration(number, proposal.text, tuple(feedback), time.perf_counter() - started))
+            log.info("planning iteration %d: translation failed: %s", number, exc)
+            if proposal.text == previous_text:
+                break
+            previous_text = proposal.text
+            continue
+        result = search.search(steps, context.problem.init)
+        last_result = result
+        if result.ok:
+            rounds.append(Iteration(number, proposal.text, (), time.perf_counter() - started))
+            log.info("planning iteration %d: grounded plan of %d actions", number, len(result.plan))
+            goal = proposal.goal or skeleton_goal(context.domain, result.steps, result.final_state)
+            return PlanOutcome(result.plan, result.steps, tuple(steps), goal, tuple(rounds), result, resolved)
+        feedback = [search_feedback(context.domain, result)]
+        rounds.append(Iteration(number, proposal.text, tuple(feedback), time.perf_counter() - started))
+        log.info("planning iteration %d: search failed: %s", number, feedback[0])
+        if proposal.text == previous_text:  # a backend that repeats itself will not converge
+            break
+        previous_text = proposal.text
+    errors = rounds[-1].errors if rounds else ()
+    raise RefinementError(f"no executable plan after {len(rounds)} iteration(s): {' '.join(errors)}",
+                          tuple(rounds), last_result)
+
+
+def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBackend = "rules",
+                     state: RobotState | None = None, domain: Domain | None = None, **options: object) -> PlanOutcome:
+    """Plan ``instruction`` in ``scene`` from ``state`` (default: the initial robot state).
+
+    Args:
+        planner: a backend name of :data:`delta_bt.planning.backends.BACKENDS` or a backend.
+        options: ``max_iterations``, ``feasibility``, ``max_nodes``, ``images``, and the backend's
+            own options (``config``, ``replay``).
+    """
+    from delta_bt.planning.backends import make_backend
+
+    domain = domain if domain is not None else load_domain()
+    state = state if state is not None else RobotState()
+    loop = {k: options.pop(k) for k in ("max_iterations", "feasibility", "max_nodes") if k in options}
+    images = tuple(options.pop("images", ()) or ())
+    backend = make_backend(planner, **options) if isinstance(planner, str) else planner
+    context = PlanningContext(instruction, scene, problem_from_scene(scene, state), domain, state, images)
+    return plan_with_refinement(context, backend, **loop)

@@ -1,0 +1,126 @@
+"""Plan translation: a skeleton plan (action names and arguments, as a planner backend wrote
+them) -> planner steps over the domain's primitive actions, with the paper's error messages.
+
+Checks, per action: that it is a defined primitive, that it has the right number of arguments,
+and that every argument names an object or location of the problem of the right type. Item
+names a planner paraphrases (``cola_on_the_shelf``) are resolved to the problem's objects by
+token similarity when one object matches clearly best.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from delta_bt.errors import PlanningError
+from delta_bt.planning.domain import Domain
+from delta_bt.planning.mesh_select import best_match
+from delta_bt.planning.problem import Problem
+from delta_bt.planning.search import Step
+
+_ACTION_LINE = re.compile(r"^\s*(?:(?:\d+)\s*[.):]\s*|[-*]\s*)?([A-Za-z][A-Za-z_-]*)\s*\(([^()]*)\)\s*[.;,]?\s*$")
+
+
+@dataclass(frozen=True)
+class RawStep:
+    """One action as a planner wrote it: ``name(args...)``, and where (line of its reply)."""
+
+    name: str
+    args: tuple[str, ...]
+    line: int = 0
+
+    def __str__(self) -> str:
+        return f"{self.name}({', '.join(self.args)})"
+
+
+class ReplyFormatError(PlanningError):
+    """A planner's reply is not a plan in the required format."""
+
+
+class TranslationError(PlanningError):
+    """Some actions of a skeleton cannot be translated; ``messages`` has one per bad action."""
+
+    def __init__(self, messages: list[str]) -> None:
+        self.messages = messages
+        super().__init__(" ".join(messages))
+
+
+def parse_reply(text: str) -> list[RawStep]:
+    """Strictly parse a planner reply: after an optional line ``Plan:``, one action per line,
+    ``Name(arg, arg)``, optionally numbered (``1.``) or bulleted; code fences and blank lines are
+    ignored. Nothing in the reply is evaluated.
+
+    Raises:
+        ReplyFormatError: naming the first line that is not an action.
+    """
+    lines = text.splitlines()
+    start = next((i + 1 for i, line in enumerate(lines) if line.strip().lower().rstrip(":") == "plan"), 0)
+    steps = []
+    for number, line in enumerate(lines[start:], start=start + 1):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("```"):
+            continue
+        match = _ACTION_LINE.match(stripped)
+        if match is None:
+            raise ReplyFormatError(f"reply line {number}: '{stripped[:80]}' is not an action; expected one action "
+                                   "per line written Name(arg, ...), e.g. 1. Pick(cola)")
+        args = tuple(a.strip().strip("'\"") for a in match.group(2).split(",") if a.strip())
+        steps.append(RawStep(match.group(1), args, number))
+    if not steps:
+        raise ReplyFormatError("the reply contains no actions; expected one action per line, e.g. 1. Pick(cola)")
+    return steps
+
+
+def translate(domain: Domain, problem: Problem, skeleton: list[RawStep]) -> tuple[list[Step], dict[str, str]]:
+    """Translate a skeleton into steps.
+
+    Returns:
+        The steps, and the paraphrased names resolved on the way (given -> problem object).
+
+    Raises:
+        TranslationError: with ``Failed to create {action} instance: {error}.`` for each bad action.
+    """
+    errors, steps, resolved = [], [], {}
+    primitives = ", ".join(s.signature for s in domain.actions.values())
+    by_type = {"item": list(problem.items), "location": list(problem.locations)}
+    for raw in skeleton:
+        schema = domain.action(raw.name)
+        if schema is None:
+            errors.append(f"Failed to create {raw.name} instance: '{raw.name}' is not a primitive action; "
+                          f"the primitive actions are {primitives}.")
+            continue
+        if len(raw.args) != len(schema.given):
+            params = ", ".join(f"{n[1:]}: {t}" for n, t in schema.given) or "none"
+            errors.append(f"Failed to create {schema.paper_name} instance: expected {len(schema.given)} "
+                          f"argument(s) ({params}), got {len(raw.args)}.")
+            continue
+        args, problems = [], []
+        for value, (param, kind) in zip(raw.args, schema.given):
+            name, problem_text = _argument(value, param[1:], kind, by_type)
+            if problem_text:
+                problems.append(problem_text)
+            else:
+                if name != value:
+                    resolved[value] = name
+                args.append(name)
+        if problems:
+            errors.append(f"Failed to create {schema.paper_name} instance: {'; '.join(problems)}.")
+            continue
+        steps.append(Step(schema.name, tuple(args)))
+    if errors:
+        raise TranslationError(errors)
+    return steps, resolved
+
+
+def _argument(value: str, param: str, kind: str, by_type: dict[str, list[str]]) -> tuple[str, str]:
+    """The problem object ``value`` stands for, or an error text."""
+    if value in by_type.get(kind, []):
+        return value, ""
+    for other, names in by_type.items():
+        if other != kind and value in names:
+            return value, f"'{value}' is a {other}, but parameter {param} must be a {kind}"
+    candidates = by_type.get(kind, [])
+    match = best_match(value, candidates)
+    if match is not None:
+        return match, ""
+    return value, f"unknown {kind} '{value}' for parameter {param}; known: {', '.join(candidates) or '(none)'}"

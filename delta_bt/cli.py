@@ -9,7 +9,7 @@ import argparse
 import json
 import sys
 
-from delta_bt.errors import DeltaBTError
+from delta_bt.errors import ConfigError, DeltaBTError
 
 
 def _scene_show(args: argparse.Namespace) -> int:
@@ -48,10 +48,114 @@ def _bench_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plan(args: argparse.Namespace) -> int:
+    from delta_bt.files import write_text_atomic
+    from delta_bt.planning.domain import load_domain
+    from delta_bt.planning.explain import explain
+    from delta_bt.planning.problem import plan_to_pddl, problem_from_scene
+    from delta_bt.planning.refine import RefinementError, plan_instruction
+    from delta_bt.world.scene import load_scene
+
+    scene = load_scene(args.scene, args.seed)
+    domain = load_domain(args.domain) if args.domain else load_domain()
+    options = {"config": args.planner_config, "replay": args.replay, "max_iterations": args.max_iterations}
+    try:
+        outcome = plan_instruction(args.instruction, scene, args.planner, domain=domain, **options)
+    except RefinementError as exc:
+        report = {"success": False, "instruction": args.instruction, "error": str(exc),
+                  "iterations": [{"number": i.number, "proposal": i.proposal, "errors": list(i.errors)}
+                                 for i in exc.iterations]}
+        if args.explain and exc.last is not None:
+            report["explanation"] = explain(domain, problem_from_scene(scene), list(exc.last.steps)).to_dict(domain)
+            report["explanation"]["failure"] = {"action": exc.last.failure.step.paper(domain),
+                                                "unmet": [" ".join(a) for a in exc.last.failure.unmet],
+                                                "state": [" ".join(a) for a in sorted(exc.last.failure.state)]}
+        if args.json:
+            print(json.dumps(report, indent=2))
+        else:
+            print(f"delta-bt: planning failed: {exc}", file=sys.stderr)
+            for key, value in report.get("explanation", {}).get("failure", {}).items():
+                print(f"  {key}: {value if isinstance(value, str) else ' '.join(f'({v})' for v in value)}",
+                      file=sys.stderr)
+        return 1
+    problem = problem_from_scene(scene).with_goal(outcome.goal)
+    if args.pddl_out:
+        write_text_atomic(f"{args.pddl_out}/domain.pddl", domain.text)
+        write_text_atomic(f"{args.pddl_out}/problem.pddl", problem.to_pddl(domain.name))
+        write_text_atomic(f"{args.pddl_out}/plan.pddl", plan_to_pddl(outcome.plan))
+    if args.json:
+        print(json.dumps({
+            "success": True, "instruction": args.instruction, "scene": scene.name, "seed": scene.seed,
+            "planner": args.planner, "skeleton": [s.paper(domain) for s in outcome.skeleton],
+            "steps": [s.paper(domain) for s in outcome.steps], "plan": [str(a) for a in outcome.plan],
+            "goal": [" ".join(a) for a in sorted(outcome.goal)], "resolved_names": outcome.resolved_names,
+            "iterations": [{"number": i.number, "proposal": i.proposal, "errors": list(i.errors),
+                            "seconds": round(i.seconds, 4)} for i in outcome.iterations],
+            "search_nodes": outcome.search.nodes}, indent=2))
+        return 0
+    print(f"instruction: {args.instruction}")
+    print(f"skeleton ({args.planner}): " + ", ".join(s.paper(domain) for s in outcome.skeleton))
+    print(f"grounded plan ({len(outcome.plan)} actions, {len(outcome.iterations)} iteration(s)):")
+    for i, (step, action) in enumerate(zip(outcome.steps, outcome.plan), start=1):
+        inserted = "" if step in outcome.skeleton else "   (inserted by the search)"
+        print(f"  {i:>2}. {step.paper(domain):<36} {action}{inserted}")
+    if args.pddl_out:
+        print(f"wrote {args.pddl_out}/domain.pddl, problem.pddl, plan.pddl")
+    return 0
+
+
+def _explain(args: argparse.Namespace) -> int:
+    from delta_bt.planning.domain import load_domain
+    from delta_bt.planning.explain import explain
+    from delta_bt.planning.problem import problem_from_scene
+    from delta_bt.planning.translator import parse_reply, translate
+    from delta_bt.world.scene import load_scene
+
+    scene = load_scene(args.scene, args.seed)
+    domain = load_domain()
+    problem = problem_from_scene(scene)
+    try:
+        text = open(args.plan, encoding="utf-8").read()
+    except OSError as exc:
+        raise ConfigError(f"cannot read the plan: {exc.strerror}", source=args.plan) from None
+    steps, _ = translate(domain, problem, parse_reply(text))
+    report = explain(domain, problem, steps)
+    if args.json:
+        print(json.dumps(report.to_dict(domain), indent=2))
+    else:
+        print("\n".join(report.lines(domain)))
+    return 0 if report.failure is None else 1
+
+
+def _bench_planning(args: argparse.Namespace) -> int:
+    from delta_bt.eval import bench_planning
+
+    result = bench_planning.run(max_objects=args.max_objects, repeats=args.repeats)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print("grounded search on the paper tasks (rules skeleton), median ms: "
+          + ", ".join(f"{task} {ms:.2f}" for task, ms in result["paper_tasks_ms"].items()))
+    print(f"{'objects':>7} {'grounded ms':>12} {'FastDownward ms':>16} {'pyperplan ms':>13} {'speed-up vs FD':>15}"
+          f" {'plan lengths (ours/FD/pyperplan)':>34}")
+    for row in result["sizes"]:
+        pp = "skipped" if row["pyperplan_ms"] is None else f"{row['pyperplan_ms']:.1f}"
+        lengths = f"{row['grounded_len']}/{row['fast_downward_len']}/{row['pyperplan_len'] or '-'}"
+        print(f"{row['objects']:>7} {row['grounded_ms']:>12.2f} {row['fast_downward_ms']:>16.1f} {pp:>13} "
+              f"{row['fast_downward_ms'] / row['grounded_ms']:>14.0f}x {lengths:>34}")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from delta_bt.eval import demo
 
     return demo.main(args.seed)
+
+
+def _planner_names() -> list[str]:
+    from delta_bt.planning.backends import BACKENDS
+
+    return list(BACKENDS)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -74,6 +178,32 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--executions", type=int, default=15)
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(func=_bench_sim)
+    planning = bench_kinds.add_parser("planning", help="grounded search vs Fast Downward and pyperplan")
+    planning.add_argument("--max-objects", type=int, default=10)
+    planning.add_argument("--repeats", type=int, default=5, help="repeats of the grounded search per problem")
+    planning.add_argument("--json", action="store_true", help="print one JSON object")
+    planning.set_defaults(func=_bench_planning)
+
+    plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
+    plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')
+    plan.add_argument("--scene", required=True, help="scene YAML file")
+    plan.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
+    plan.add_argument("--planner", default="rules", choices=sorted(_planner_names()), help="planner backend")
+    plan.add_argument("--planner-config", default=None, help="planners YAML (default config/planners.yaml)")
+    plan.add_argument("--replay", default=None, help="recorded replies (JSON Lines) for --planner replay")
+    plan.add_argument("--max-iterations", type=int, default=10, help="refinement iterations (default 10)")
+    plan.add_argument("--domain", default=None, help="PDDL domain (default domains/delta.pddl)")
+    plan.add_argument("--pddl-out", default=None, help="folder to write domain.pddl, problem.pddl, plan.pddl")
+    plan.add_argument("--explain", action="store_true", help="on failure, show the failing action and state")
+    plan.add_argument("--json", action="store_true", help="print JSON")
+    plan.set_defaults(func=_plan)
+
+    why = commands.add_parser("explain", help="replay a written plan and show where it breaks")
+    why.add_argument("plan", help="a text file with one action per line, e.g. 1. Pick(cola)")
+    why.add_argument("--scene", required=True, help="scene YAML file")
+    why.add_argument("--seed", type=int, default=None)
+    why.add_argument("--json", action="store_true", help="print JSON")
+    why.set_defaults(func=_explain)
 
     demo = commands.add_parser("demo", help="run a hand-scripted chemical-lab task in the simulator")
     demo.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")

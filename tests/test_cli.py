@@ -3,7 +3,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import SCENES
+from helpers import SCENES
 
 from delta_bt.cli import main
 

@@ -2,9 +2,10 @@
 problem object or mesh-database entry it means (``cola_bottle``).
 
 Tokens are the lower-case words of a name (split at ``_``, ``-``, spaces and case changes), with
-stop words and location words removed and plurals folded. The score of a candidate is the share
-of the query's tokens it contains; the best candidate wins when it scores at least
-``MIN_SCORE`` and strictly better than every other.
+stop words (and any words the caller ignores, such as location names) removed and plurals
+folded. The score of a candidate is the share of the query's tokens it contains; the best
+candidate wins when it scores at least ``MIN_SCORE`` (by default every query word must match:
+``wine glass`` never silently becomes ``glass_bottle``) and strictly better than every other.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Iterable, Mapping
 
 from delta_bt.errors import UnknownNameError
 
-MIN_SCORE = 0.5
+MIN_SCORE = 1.0
 _STOP = frozenset({"the", "a", "an", "on", "in", "at", "of", "from", "to", "into", "onto", "with", "and", "object"})
 _SPLIT = re.compile(r"[_\-\s]+|(?<=[a-z])(?=[A-Z])")
 
@@ -34,13 +35,14 @@ def tokens(name: str) -> frozenset[str]:
     return frozenset(out)
 
 
-def score(query: str, candidate_tokens: frozenset[str]) -> float:
-    """Share of the query's tokens found among ``candidate_tokens`` (0 to 1)."""
-    wanted = tokens(query)
+def score(query: str, candidate_tokens: frozenset[str], ignore: frozenset[str] = frozenset()) -> float:
+    """Share of the query's tokens (less ``ignore``) found among ``candidate_tokens`` (0 to 1)."""
+    wanted = tokens(query) - ignore
     return len(wanted & candidate_tokens) / len(wanted) if wanted else 0.0
 
 
-def ranked(query: str, candidates: Iterable[str] | Mapping[str, Iterable[str]]) -> list[tuple[float, str]]:
+def ranked(query: str, candidates: Iterable[str] | Mapping[str, Iterable[str]],
+           ignore: frozenset[str] = frozenset()) -> list[tuple[float, str]]:
     """Candidates with their scores, best first. A mapping gives extra words per candidate
     (for example an object's type and category)."""
     if isinstance(candidates, Mapping):
@@ -48,13 +50,14 @@ def ranked(query: str, candidates: Iterable[str] | Mapping[str, Iterable[str]]) 
                  for name, extra in candidates.items()}
     else:
         table = {name: tokens(name) for name in candidates}
-    return sorted(((score(query, toks), name) for name, toks in table.items()), key=lambda x: (-x[0], x[1]))
+    return sorted(((score(query, toks, ignore), name) for name, toks in table.items()), key=lambda x: (-x[0], x[1]))
 
 
-def best_match(query: str, candidates: Iterable[str] | Mapping[str, Iterable[str]]) -> str | None:
+def best_match(query: str, candidates: Iterable[str] | Mapping[str, Iterable[str]],
+               ignore: frozenset[str] = frozenset(), min_score: float = MIN_SCORE) -> str | None:
     """The clearly best candidate for ``query``, or None when none scores high enough or there is a tie."""
-    scores = ranked(query, candidates)
-    if not scores or scores[0][0] < MIN_SCORE or (len(scores) > 1 and scores[1][0] == scores[0][0]):
+    scores = ranked(query, candidates, ignore)
+    if not scores or scores[0][0] < min_score or (len(scores) > 1 and scores[1][0] == scores[0][0]):
         return None
     return scores[0][1]
 

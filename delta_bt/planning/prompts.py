@@ -46,5 +46,6 @@ def render(prompt: TaskPrompt, context: PlanningContext, feedback: list[str], la
                                  locations=", ".join(context.problem.locations), fixtures=fixtures, objects=objects)
     user += "\n\n" + prompt.task.format(instruction=context.instruction)
     if feedback:
-        user += "\n\n" + prompt.feedback.format(errors="\n".join(f"- {e}" for e in feedback), plan=last_plan or "(none)")
+        errors = "\n".join(f"- {e}" for e in feedback)
+        user += "\n\n" + prompt.feedback.format(errors=errors, plan=last_plan or "(none)")
     return [{"role": "system", "content": prompt.system}, {"role": "user", "content": user}]

@@ -20,9 +20,10 @@ from itertools import product
 from delta_bt.planning.domain import KEY_ACTIONS, PLACEMENT_ACTIONS, Atom, Domain, substitute
 from delta_bt.types import GroundAction
 
-#: Feasibility hook: given a symbolically applicable ground action and the state before it,
-#: return None when feasible, else the atoms that would make it feasible (or a reason string).
-Feasibility = Callable[[GroundAction, frozenset[Atom]], "tuple[Atom, ...] | str | None"]
+#: Feasibility hook: given a symbolically applicable ground action, the state before it and the
+#: ground actions before it, return None when feasible, else the atoms that would make it
+#: feasible (``("arm-ready",)`` asks for an InitPose first) or a reason string (not repairable).
+Feasibility = Callable[[GroundAction, frozenset[Atom], tuple[GroundAction, ...]], "tuple[Atom, ...] | str | None"]
 
 #: Key actions that may be inserted anywhere to free the hand (order-independent actions A_s).
 ORDER_INDEPENDENT = ("placeback",)
@@ -91,7 +92,7 @@ def simulate(domain: Domain, steps: Iterable[Step], state: frozenset[Atom], feas
             return plan, state, StepFailure(index, step, unmet, state)
         action = schema.ground(binding)
         if feasibility is not None:
-            verdict = feasibility(action, state)
+            verdict = feasibility(action, state, tuple(plan))
             if verdict:
                 needed = () if isinstance(verdict, str) else tuple(verdict)
                 reason = verdict if isinstance(verdict, str) else "the joint configuration does not suit it"
@@ -174,15 +175,18 @@ class GroundedSearch:
                     if failure is None:
                         found = candidate
                         break
+                    # U holds (action, state it was inserted in): an action may recur in another state
+                    # (Face the coaster again after an InitPose), never twice in the same one.
+                    place = failure.state
                     successors = [[*candidate[:failure.index], extra, *candidate[failure.index:]]
-                                  for extra in self._update_queue(failure, connecting, used)]
+                                  for extra in self._update_queue(failure, connecting, used, place)]
                     successors = [s for s in successors if tuple(s) not in visited]
                     # Report the failure of the key action closest to satisfied, else the first one.
                     at_key = failure.step == key and (last_failure is None or last_failure.step != key
                                                       or len(failure.unmet) < last_size)
                     if last_failure is None or at_key:
                         last_failure, last_size = failure, len(failure.unmet)
-                    queue.extend((s, used | {s[failure.index]}) for s in successors)
+                    queue.extend((s, used | {(s[failure.index], place)}) for s in successors)
                     expanded += 1
                     nodes += 1
                     if expanded >= self.max_nodes:
@@ -197,9 +201,10 @@ class GroundedSearch:
             done_steps.extend(current)
         return SearchResult(tuple(done_steps), tuple(plan), None, None, nodes, state)
 
-    def _update_queue(self, failure: StepFailure, connecting: list[Step], used: frozenset[Step]) -> list[Step]:
-        candidates = [s for s in connecting if s not in used]
-        candidates += [s for s in self.relevant(failure) if s not in used and s not in candidates]
+    def _update_queue(self, failure: StepFailure, connecting: list[Step], used: frozenset,
+                      place: frozenset[Atom]) -> list[Step]:
+        candidates = [s for s in connecting if (s, place) not in used]
+        candidates += [s for s in self.relevant(failure) if (s, place) not in used and s not in candidates]
         return candidates
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from delta_bt.errors import PlanningError
 from delta_bt.planning.domain import Domain
-from delta_bt.planning.mesh_select import best_match
+from delta_bt.planning.mesh_select import best_match, tokens
 from delta_bt.planning.problem import Problem
 from delta_bt.planning.search import Step
 
@@ -112,15 +112,21 @@ def translate(domain: Domain, problem: Problem, skeleton: list[RawStep]) -> tupl
     return steps, resolved
 
 
+def _a(word: str) -> str:
+    return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
+
+
 def _argument(value: str, param: str, kind: str, by_type: dict[str, list[str]]) -> tuple[str, str]:
     """The problem object ``value`` stands for, or an error text."""
     if value in by_type.get(kind, []):
         return value, ""
     for other, names in by_type.items():
         if other != kind and value in names:
-            return value, f"'{value}' is a {other}, but parameter {param} must be a {kind}"
+            return value, f"'{value}' is {_a(other)}, but parameter {param} must be {_a(kind)}"
     candidates = by_type.get(kind, [])
-    match = best_match(value, candidates)
+    # Location words in an item's paraphrase (cola_on_the_shelf) say where it is, not what it is.
+    ignore = frozenset(t for name in by_type.get("location", []) for t in tokens(name)) if kind == "item" else frozenset()
+    match = best_match(value, candidates, ignore)
     if match is not None:
         return match, ""
     return value, f"unknown {kind} '{value}' for parameter {param}; known: {', '.join(candidates) or '(none)'}"

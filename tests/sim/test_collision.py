@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from conftest import SCENE_NAMES, SCENES, horizontal_grasp_pose
+from helpers import SCENE_NAMES, SCENES, horizontal_grasp_pose
 
 from delta_bt import geometry as geo
 from delta_bt.motion.ik import ToolIK

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import SCENES, horizontal_grasp_pose
+from helpers import SCENES, horizontal_grasp_pose
 
 from delta_bt import geometry as geo
 from delta_bt.sim import rules

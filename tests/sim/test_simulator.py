@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from conftest import OPEN_TABLE, SCENES
+from helpers import OPEN_TABLE, SCENES
 
 from delta_bt import geometry as geo
 from delta_bt.errors import SimulationError

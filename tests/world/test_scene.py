@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from conftest import SCENE_NAMES, SCENES
+from helpers import SCENE_NAMES, SCENES
 
 from delta_bt.errors import ConfigError, SceneError
 from delta_bt.world.scene import load_scene

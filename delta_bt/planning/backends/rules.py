@@ -7,13 +7,14 @@ the grounded search.
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Callable
 
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext, Proposal
 from delta_bt.planning.domain import Atom
-from delta_bt.planning.mesh_select import ranked
+from delta_bt.planning.mesh_select import MIN_SCORE, ranked
 from delta_bt.planning.translator import RawStep
 
 #: The instruction forms the rules backend understands, as shown in its error message.
@@ -39,8 +40,8 @@ class RulesBackend(PlannerBackend):
 
     def __init__(self) -> None:
         self._forms: list[tuple[re.Pattern, Callable]] = [
-            (re.compile(rf"^place {_THE}(?P<obj>.+?) from {_THE}(?P<src>.+?) (?:onto|on|to|into|in) {_THE}(?P<dst>.+)$"),
-             self._move),
+            (re.compile(rf"^place {_THE}(?P<obj>.+?) from {_THE}(?P<src>.+?) (?:onto|on|to|into|in) "
+                        rf"{_THE}(?P<dst>.+)$"), self._move),
             (re.compile(rf"^(?:can you )?make (?P<color>[a-z]+) liquid in {_THE}(?P<target>.+)$"), self._mix),
             (re.compile(rf"^arrange {_THE}(?P<objs>.+?) (?:on|at|in) {_THE}(?P<src>.+?) (?:to|onto|on) {_THE}"
                         rf"(?P<dst>.+?) in a (?:straight )?row\b.*$"), self._row),
@@ -75,7 +76,7 @@ class RulesBackend(PlannerBackend):
 
     def _item(self, context: PlanningContext, phrase: str) -> str:
         scores = ranked(phrase, self._describe(context))
-        if not scores or scores[0][0] < 0.5:
+        if not scores or scores[0][0] < MIN_SCORE:
             raise PlanningError(f"no object in the scene matches '{phrase}'; objects: "
                                 f"{', '.join(context.problem.items)}")
         if len(scores) > 1 and scores[1][0] == scores[0][0]:
@@ -87,7 +88,7 @@ class RulesBackend(PlannerBackend):
         at = {a[1] for a in context.problem.init if a[0] == "at" and a[2] == location}
         scores = [(s, n) for s, n in ranked(phrase, self._describe(context)) if n in at]
         best = max((s for s, _ in scores), default=0.0)
-        chosen = [n for n in context.problem.items if n in at and (best >= 0.5 and (best, n) in scores)]
+        chosen = [n for n in context.problem.items if n in at and (best >= MIN_SCORE and (best, n) in scores)]
         if not chosen:
             raise PlanningError(f"no '{phrase}' stand at {location}; there: {', '.join(sorted(at)) or 'nothing'}")
         return chosen
@@ -95,7 +96,7 @@ class RulesBackend(PlannerBackend):
     @staticmethod
     def _location(context: PlanningContext, phrase: str) -> str:
         scores = ranked(phrase, list(context.problem.locations))
-        if not scores or scores[0][0] < 0.5 or (len(scores) > 1 and scores[1][0] == scores[0][0]):
+        if not scores or scores[0][0] < MIN_SCORE or (len(scores) > 1 and scores[1][0] == scores[0][0]):
             raise PlanningError(f"no location matches '{phrase}'; locations: {', '.join(context.problem.locations)}")
         return scores[0][1]
 
@@ -167,7 +168,7 @@ class RulesBackend(PlannerBackend):
         names = self._items(context, objs, source)
         steps = [RawStep("Pick", (names[0],)), RawStep("Place", (names[0], target))]
         goal: list[Atom] = [("at", names[0], target)]
-        for previous, name in zip(names, names[1:]):
+        for previous, name in itertools.pairwise(names):
             steps += [RawStep("Pick", (name,)), RawStep("PlaceInFront", (name, previous))]
             goal += [("in-front-of", name, previous), ("at", name, target)]
         return steps, goal

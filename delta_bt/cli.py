@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from delta_bt.errors import ConfigError, DeltaBTError
 
@@ -115,7 +116,7 @@ def _explain(args: argparse.Namespace) -> int:
     domain = load_domain()
     problem = problem_from_scene(scene)
     try:
-        text = open(args.plan, encoding="utf-8").read()
+        text = Path(args.plan).read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot read the plan: {exc.strerror}", source=args.plan) from None
     steps, _ = translate(domain, problem, parse_reply(text))

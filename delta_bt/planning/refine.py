@@ -100,6 +100,11 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
             rounds.append(Iteration(number, "", tuple(feedback), time.perf_counter() - started))
             log.info("planning iteration %d: unreadable reply: %s", number, exc)
             continue
+        except PlanningError as exc:
+            if not rounds:
+                raise  # the backend cannot plan this at all (bad input)
+            rounds.append(Iteration(number, "", (f"the planner stopped: {exc}",), time.perf_counter() - started))
+            break
         try:
             steps, resolved = translate(context.domain, context.problem, list(proposal.steps))
         except TranslationError as exc:
@@ -123,7 +128,7 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
         if proposal.text == previous_text:  # a backend that repeats itself will not converge
             break
         previous_text = proposal.text
-    errors = rounds[-1].errors if rounds else ()
+    errors = next((r.errors for r in reversed(rounds) if r.proposal), rounds[-1].errors if rounds else ())
     raise RefinementError(f"no executable plan after {len(rounds)} iteration(s): {' '.join(errors)}",
                           tuple(rounds), last_result)
 

@@ -125,7 +125,7 @@ def _argument(value: str, param: str, kind: str, by_type: dict[str, list[str]]) 
             return value, f"'{value}' is {_a(other)}, but parameter {param} must be {_a(kind)}"
     candidates = by_type.get(kind, [])
     # Location words in an item's paraphrase (cola_on_the_shelf) say where it is, not what it is.
-    ignore = frozenset(t for name in by_type.get("location", []) for t in tokens(name)) if kind == "item" else frozenset()
+    ignore = frozenset(t for loc in by_type.get("location", []) for t in tokens(loc)) if kind == "item" else frozenset()
     match = best_match(value, candidates, ignore)
     if match is not None:
         return match, ""

@@ -1,3 +1,5 @@
+import itertools
+
 import pytest
 from helpers import SCENES, up_validate
 
@@ -53,7 +55,7 @@ def test_grocery_plans_validate(domain, seed):
     outcome = plan_instruction(scene.instruction(), scene, domain=domain)
     bottles = list(scene.objects)
     assert len([a for a in outcome.plan if a.name in ("place", "placeinfront")]) == len(bottles)
-    for previous, name in zip(bottles, bottles[1:]):
+    for previous, name in itertools.pairwise(bottles):
         assert ("in-front-of", name, previous) in outcome.goal
     problem = problem_from_scene(scene).with_goal(outcome.goal)
     assert up_validate(domain, problem, outcome.plan) == "VALID"

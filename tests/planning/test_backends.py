@@ -1,0 +1,196 @@
+import json
+import logging
+import threading
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+
+import pytest
+from helpers import SCENES
+
+from delta_bt.errors import ConfigError, PlanningError, UnknownNameError
+from delta_bt.planning.backends import BACKENDS, make_backend
+from delta_bt.planning.backends.openai import OpenAIBackend, OpenAIConfig
+from delta_bt.planning.backends.rules import FORMS
+from delta_bt.planning.refine import RefinementError, plan_instruction
+from delta_bt.world.scene import load_scene
+
+SECRET = "sk-test-not-a-real-key-1234567890"
+
+
+@pytest.fixture(scope="module")
+def lab():
+    return load_scene(SCENES / "chemical_lab.yaml")
+
+
+@pytest.fixture(scope="module")
+def shelf():
+    return load_scene(SCENES / "tight_shelf.yaml")
+
+
+def test_registry_feeds_the_choices():
+    assert set(BACKENDS) == {"rules", "openai", "replay"}
+    with pytest.raises(UnknownNameError, match="unknown planner 'gpt'; known: openai, replay, rules"):
+        make_backend("gpt")
+
+
+@pytest.mark.parametrize(("instruction", "skeleton"), [
+    ("Pick up the mug.", ["Pick(mug)"]),
+    ("Put the mug on the staging area", ["Pick(mug)", "Place(mug, staging_area)"]),
+    ("Place the red cup in front of the mug.", ["Pick(red_cup)", "PlaceInFront(red_cup, mug)"]),
+    ("Put the mug between the red cup and the cylinder.", ["Pick(mug)", "PlaceBetween(mug, red_cup, cylinder)"]),
+    ("Pour the red cup into the mug", ["Pick(red_cup)", "Pour(red_cup, mug)", "PlaceBack(red_cup)"]),
+    ("please can you make green liquid in the cylinder?",
+     ["Pick(blue_beaker)", "Pour(blue_beaker, cylinder)", "PlaceBack(blue_beaker)",
+      "Pick(yellow_flask)", "Pour(yellow_flask, cylinder)", "PlaceBack(yellow_flask)"]),
+])
+def test_rules_forms(domain, lab, instruction, skeleton):
+    outcome = plan_instruction(instruction, lab, domain=domain)
+    assert [s.paper(domain) for s in outcome.skeleton] == skeleton
+    assert not any(s.name in ("lookfor", "face", "initpose") for s in outcome.skeleton)
+
+
+def test_rules_rejects_unknown_phrasing_listing_the_forms(domain, lab):
+    with pytest.raises(PlanningError) as err:
+        plan_instruction("Juggle the beaker", lab, domain=domain)
+    assert "does not understand 'Juggle the beaker'" in str(err.value)
+    assert all(form in str(err.value) for form in FORMS)
+
+
+@pytest.mark.parametrize(("instruction", "message"), [
+    ("Pick up the teapot", "no object in the scene matches 'teapot'"),
+    ("Can you make teal liquid in the cylinder?", "unknown colour 'teal'"),
+    ("Can you make blue liquid in the blue beaker?", "the blue beaker already holds blue: nothing to pour"),
+])
+def test_rules_errors_name_the_problem(domain, lab, instruction, message):
+    with pytest.raises(PlanningError, match=message):
+        plan_instruction(instruction, lab, domain=domain)
+
+
+def test_rules_needs_a_source_of_each_colour(domain, shelf):
+    with pytest.raises(PlanningError, match="needs blue liquid, but no container in the scene holds it"):
+        plan_instruction("Can you make green liquid in the beaker?", shelf, domain=domain)
+
+
+def test_replay_refines_after_translation_errors(domain, shelf, tmp_path, caplog):
+    replies = tmp_path / "replies.jsonl"
+    replies.write_text(json.dumps({"reply": "Plan:\n1. Grab(beaker)\n2. Place(beaker, coaster)"}) + "\n"
+                       + json.dumps({"reply": "Plan:\n1. Pick(beaker)\n2. Place(beaker, coaster)"}) + "\n")
+    with caplog.at_level(logging.INFO, logger="delta_bt.planning.refine"):
+        outcome = plan_instruction("Place the beaker from the shelf onto the coaster.", shelf, "replay",
+                                   domain=domain, replay=str(replies))
+    assert [i.number for i in outcome.iterations] == [1, 2]
+    assert outcome.iterations[0].errors[0].startswith("Failed to create Grab instance:")
+    assert "planning iteration 1: translation failed" in caplog.text
+    assert [a.name for a in outcome.plan] == ["face", "lookfor", "pick", "face", "lookforat", "place"]
+
+
+def test_replay_runs_out_and_bad_files_name_the_line(domain, shelf, tmp_path):
+    replies = tmp_path / "replies.jsonl"
+    replies.write_text(json.dumps({"reply": "1. Place(beaker, coaster)"}) + "\n")
+    with pytest.raises(RefinementError) as err:
+        plan_instruction("x", shelf, "replay", domain=domain, replay=str(replies))
+    assert "recorded replies are used up" in err.value.iterations[-1].errors[0]
+    replies.write_text('{"reply": "1. Pick(beaker)"}\n{"text": 3}\n')
+    with pytest.raises(ConfigError, match=r"replies.jsonl:2: key 'reply'"):
+        make_backend("replay", replay=str(replies))
+
+
+def test_unrepairable_plans_exhaust_the_refinement_budget(domain, shelf, tmp_path):
+    replies = tmp_path / "replies.jsonl"
+    replies.write_text("".join(json.dumps({"reply": f"1. Place(beaker, coaster)\n{i}. Pick(beaker)"}) + "\n"
+                               for i in range(2, 5)))
+    with pytest.raises(RefinementError) as err:
+        plan_instruction("x", shelf, "replay", domain=domain, replay=str(replies), max_iterations=3)
+    assert len(err.value.iterations) == 3
+    assert "Precondition error: Place(beaker, coaster): unmet precondition (holding beaker)" in str(err.value)
+
+
+class FakeChat:
+    """An OpenAI-compatible chat-completions endpoint on loopback, answering scripted replies."""
+
+    def __init__(self, replies, status=200):
+        self.replies, self.status, self.requests = list(replies), status, []
+        fake = self
+
+        class Handler(BaseHTTPRequestHandler):
+            def do_POST(self):
+                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+                fake.requests.append({"path": self.path, "headers": dict(self.headers), "body": body})
+                if fake.status != 200:
+                    self.send_response(fake.status)
+                    self.end_headers()
+                    self.wfile.write(b'{"error": "overloaded"}')
+                    return
+                answer = {"choices": [{"message": {"role": "assistant", "content": fake.replies.pop(0)}}]}
+                data = json.dumps(answer).encode()
+                self.send_response(200)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
+
+            def log_message(self, *args):
+                pass
+
+        self.server = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self.url = f"http://127.0.0.1:{self.server.server_address[1]}/v1"
+        self.thread = threading.Thread(target=self.server.serve_forever, daemon=True)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.server.shutdown()
+        self.server.server_close()
+
+
+def _backend(url, record=None):
+    return OpenAIBackend(OpenAIConfig(base_url=url, model="test-vlm", api_key_env="DELTA_BT_TEST_KEY", timeout_s=5,
+                                      record=record))
+
+
+def test_openai_backend_round_trip_with_refinement(domain, shelf, tmp_path, monkeypatch, caplog):
+    monkeypatch.setenv("DELTA_BT_TEST_KEY", SECRET)
+    image = tmp_path / "view.png"
+    image.write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 16)
+    record = tmp_path / "record.jsonl"
+    replies = ["Plan:\n1. Pick(beaker, shelf)\n2. Place(beaker, coaster)",
+               "Plan:\n1. Pick(beaker)\n2. Place(beaker, coaster)"]
+    with FakeChat(replies) as chat, caplog.at_level(logging.DEBUG):
+        outcome = plan_instruction("Place the beaker from the shelf onto the coaster.", shelf,
+                                   _backend(chat.url, str(record)), domain=domain, images=[image])
+    assert len(outcome.iterations) == 2 and outcome.plan[-1].name == "place"
+    first, second = chat.requests
+    assert first["path"] == "/v1/chat/completions" and first["body"]["model"] == "test-vlm"
+    assert first["headers"]["Authorization"] == f"Bearer {SECRET}"
+    system, user = first["body"]["messages"]
+    assert system["role"] == "system" and "eye-in-hand" in system["content"]
+    text = user["content"][0]["text"]
+    for section in ("Robot state:", "Primitive actions", "PlaceInFront(o: item, r: item)", "Environment:",
+                    "Known locations: home, shelf, coaster", "Task: Place the beaker from the shelf onto the coaster."):
+        assert section in text
+    assert user["content"][1]["image_url"]["url"].startswith("data:image/png;base64,")
+    retry = second["body"]["messages"][1]["content"][0]["text"]
+    assert "Your previous plan could not be executed" in retry
+    assert "Failed to create Pick instance: expected 1 argument(s) (o: item), got 2." in retry
+    assert "1. Pick(beaker, shelf)" in retry
+    # The key goes only into the request header: never into logs, records or results.
+    assert SECRET not in caplog.text and SECRET not in record.read_text() and SECRET not in repr(outcome)
+
+
+def test_openai_errors_never_show_the_key(domain, shelf, monkeypatch):
+    with pytest.raises(PlanningError, match="environment variable DELTA_BT_TEST_KEY"):
+        plan_instruction("x", shelf, _backend("http://127.0.0.1:9/v1"), domain=domain)
+    monkeypatch.setenv("DELTA_BT_TEST_KEY", SECRET)
+    with FakeChat([], status=503) as chat, pytest.raises(PlanningError) as err:
+        plan_instruction("x", shelf, _backend(chat.url), domain=domain)
+    assert "HTTP 503" in str(err.value) and SECRET not in str(err.value)
+
+
+def test_openai_reply_that_is_not_a_plan_is_fed_back(domain, shelf, monkeypatch):
+    monkeypatch.setenv("DELTA_BT_TEST_KEY", SECRET)
+    replies = ["I think you should pick up the beaker.", "1. Pick(beaker)\n2. Place(beaker, coaster)"]
+    with FakeChat(replies) as chat:
+        outcome = plan_instruction("x", shelf, _backend(chat.url), domain=domain)
+    assert "is not an action" in outcome.iterations[0].errors[0]
+    assert "is not an action" in chat.requests[1]["body"]["messages"][1]["content"]

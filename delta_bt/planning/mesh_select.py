@@ -17,7 +17,7 @@ from delta_bt.errors import UnknownNameError
 
 MIN_SCORE = 1.0
 _STOP = frozenset({"the", "a", "an", "on", "in", "at", "of", "from", "to", "into", "onto", "with", "and", "object"})
-_SPLIT = re.compile(r"[_\-\s]+|(?<=[a-z])(?=[A-Z])")
+_SPLIT = re.compile(r"[^A-Za-z0-9]+|(?<=[a-z])(?=[A-Z])")
 
 
 def tokens(name: str) -> frozenset[str]:
@@ -62,17 +62,18 @@ def best_match(query: str, candidates: Iterable[str] | Mapping[str, Iterable[str
     return scores[0][1]
 
 
-def select_mesh(parameter: str, meshes: Mapping[str, Iterable[str]]) -> str:
+def select_mesh(parameter: str, meshes: Mapping[str, Iterable[str]], ignore: Iterable[str] = ()) -> str:
     """The mesh-database entry an action parameter refers to (the paper's mesh selection).
 
     Args:
         parameter: the planner's name for the object, e.g. ``cola_on_the_shelf``.
         meshes: mesh name -> descriptive words (category, description).
+        ignore: names whose words say where the object is rather than what (the scene's locations).
 
     Raises:
         UnknownNameError: when no entry matches clearly.
     """
-    match = best_match(parameter, meshes)
+    match = best_match(parameter, meshes, frozenset(t for name in ignore for t in tokens(name)))
     if match is None:
         raise UnknownNameError("mesh for", parameter, list(meshes))
     return match

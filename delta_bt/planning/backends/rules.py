@@ -108,6 +108,11 @@ class RulesBackend(PlannerBackend):
             return "item", self._item(context, phrase)
 
     # -- forms ---------------------------------------------------------------------------------
+    @staticmethod
+    def _take(context: PlanningContext, name: str) -> list[RawStep]:
+        """Pick ``name``, unless the robot already holds it."""
+        return [] if ("holding", name) in context.problem.init else [RawStep("Pick", (name,))]
+
     def _pick(self, context: PlanningContext, obj: str) -> tuple[list[RawStep], list[Atom]]:
         name = self._item(context, obj)
         return [RawStep("Pick", (name,))], [("holding", name)]
@@ -116,28 +121,28 @@ class RulesBackend(PlannerBackend):
         name = self._item(context, obj)
         kind, target = self._place_target(context, dst)
         if kind == "item":  # "put the flask on the tray-like object": place in front of it
-            return [RawStep("Pick", (name,)), RawStep("PlaceInFront", (name, target))], [("in-front-of", name, target)]
-        return [RawStep("Pick", (name,)), RawStep("Place", (name, target))], [("at", name, target), ("handempty",)]
+            steps = [*self._take(context, name), RawStep("PlaceInFront", (name, target))]
+            return steps, [("in-front-of", name, target)]
+        return [*self._take(context, name), RawStep("Place", (name, target))], [("at", name, target), ("handempty",)]
 
     def _in_front(self, context: PlanningContext, obj: str, ref: str) -> tuple[list, list]:
         name, other = self._item(context, obj), self._item(context, ref)
-        return [RawStep("Pick", (name,)), RawStep("PlaceInFront", (name, other))], [("in-front-of", name, other)]
+        return [*self._take(context, name), RawStep("PlaceInFront", (name, other))], [("in-front-of", name, other)]
 
     def _between(self, context: PlanningContext, obj: str, a: str, b: str) -> tuple[list, list]:
         name, first, second = self._item(context, obj), self._item(context, a), self._item(context, b)
-        return ([RawStep("Pick", (name,)), RawStep("PlaceBetween", (name, first, second))],
+        return ([*self._take(context, name), RawStep("PlaceBetween", (name, first, second))],
                 [("between", name, first, second)])
 
     def _pour(self, context: PlanningContext, src: str, dst: str) -> tuple[list, list]:
         source, target = self._item(context, src), self._item(context, dst)
         return self._pour_steps(context, [source], target)
 
-    @staticmethod
-    def _pour_steps(context: PlanningContext, sources: list[str], target: str) -> tuple[list, list]:
+    def _pour_steps(self, context: PlanningContext, sources: list[str], target: str) -> tuple[list, list]:
         steps, goal = [], []
         for source in sources:
-            steps += [RawStep("Pick", (source,)), RawStep("Pour", (source, target)), RawStep("PlaceBack", (source,))]
-            home = next(a[2] for a in context.problem.init if a[0] == "at" and a[1] == source)
+            steps += [*self._take(context, source), RawStep("Pour", (source, target)), RawStep("PlaceBack", (source,))]
+            home = next(a[-1] for a in context.problem.init if a[0] in ("at", "picked-from") and a[1] == source)
             goal += [("poured", source, target), ("at", source, home)]
         return steps, goal
 

@@ -52,7 +52,6 @@ def _bench_sim(args: argparse.Namespace) -> int:
 def _plan(args: argparse.Namespace) -> int:
     from delta_bt.files import write_text_atomic
     from delta_bt.planning.domain import load_domain
-    from delta_bt.planning.explain import explain
     from delta_bt.planning.problem import plan_to_pddl, problem_from_scene
     from delta_bt.planning.refine import RefinementError, plan_instruction
     from delta_bt.world.scene import load_scene
@@ -67,17 +66,22 @@ def _plan(args: argparse.Namespace) -> int:
                   "iterations": [{"number": i.number, "proposal": i.proposal, "errors": list(i.errors)}
                                  for i in exc.iterations]}
         if args.explain and exc.last is not None:
-            report["explanation"] = explain(domain, problem_from_scene(scene), list(exc.last.steps)).to_dict(domain)
-            report["explanation"]["failure"] = {"action": exc.last.failure.step.paper(domain),
-                                                "unmet": [" ".join(a) for a in exc.last.failure.unmet],
-                                                "state": [" ".join(a) for a in sorted(exc.last.failure.state)]}
+            failure = exc.last.failure
+            report["explanation"] = {
+                "partial_plan": [str(a) for a in exc.last.plan],
+                "searched": [f"{i}. {st.paper(domain)}" for i, st in enumerate(exc.last.failed_sequence, start=1)],
+                "failure": {"index": failure.index + 1, "action": failure.step.paper(domain),
+                            "unmet": [" ".join(a) for a in failure.unmet], "reason": failure.reason,
+                            "state": [" ".join(a) for a in sorted(failure.state)]}}
         if args.json:
             print(json.dumps(report, indent=2))
         else:
             print(f"delta-bt: planning failed: {exc}", file=sys.stderr)
+            if "explanation" in report:
+                print("  searched: " + ", ".join(report["explanation"]["searched"]), file=sys.stderr)
             for key, value in report.get("explanation", {}).get("failure", {}).items():
-                print(f"  {key}: {value if isinstance(value, str) else ' '.join(f'({v})' for v in value)}",
-                      file=sys.stderr)
+                text = " ".join(f"({v})" for v in value) if isinstance(value, list) else value
+                print(f"  {key}: {text}", file=sys.stderr)
         return 1
     problem = problem_from_scene(scene).with_goal(outcome.goal)
     if args.pddl_out:

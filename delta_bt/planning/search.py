@@ -72,6 +72,7 @@ class SearchResult:
     failed_key: Step | None = None
     nodes: int = 0
     final_state: frozenset[Atom] = field(default_factory=frozenset)
+    failed_sequence: tuple[Step, ...] = ()  # the searched sequence the failure belongs to
 
     @property
     def ok(self) -> bool:
@@ -165,7 +166,7 @@ class GroundedSearch:
             for key in key_actions:
                 queue = deque([([*current, key], frozenset())])
                 visited: set[tuple[Step, ...]] = set()
-                expanded, found, last_failure, last_size = 0, None, None, 0
+                expanded, found, last_failure, last_size, last_candidate = 0, None, None, 0, []
                 while queue:
                     candidate, used = queue.popleft()
                     if tuple(candidate) in visited:
@@ -185,7 +186,7 @@ class GroundedSearch:
                     at_key = failure.step == key and (last_failure is None or last_failure.step != key
                                                       or len(failure.unmet) < last_size)
                     if last_failure is None or at_key:
-                        last_failure, last_size = failure, len(failure.unmet)
+                        last_failure, last_size, last_candidate = failure, len(failure.unmet), candidate
                     queue.extend((s, used | {(s[failure.index], place)}) for s in successors)
                     expanded += 1
                     nodes += 1
@@ -194,7 +195,8 @@ class GroundedSearch:
                 if found is None:
                     partial, _, _ = simulate(self.domain, done_steps + current, init, self.feasibility)
                     failure = _shift(last_failure, len(done_steps))
-                    return SearchResult(tuple(done_steps + current), tuple(partial), failure, key, nodes, state)
+                    return SearchResult(tuple(done_steps + current), tuple(partial), failure, key, nodes, state,
+                                        tuple(done_steps + last_candidate))
                 current = found
             ground, state, _ = simulate(self.domain, current, state, self.feasibility)
             plan.extend(ground)

@@ -47,6 +47,8 @@ def test_failing_plan_exits_1_and_explains(tmp_path, capsys):
                  "--json"]) == 1
     report = json.loads(capsys.readouterr().out)
     assert not report["success"] and report["explanation"]["failure"]["action"] == "Place(cylinder, lab_area)"
+    index = report["explanation"]["failure"]["index"]
+    assert report["explanation"]["searched"][index - 1].endswith("Place(cylinder, lab_area)")
     assert "holding cylinder" in report["explanation"]["failure"]["unmet"]
     assert "handempty" in report["explanation"]["failure"]["state"]
 

@@ -1,4 +1,5 @@
-"""Collision queries of the simulated world with python-fcl.
+"""Collision queries between the robot and its world with python-fcl (used by the simulator and
+the motion planner).
 
 Bodies: the robot's primitive link shapes (from the URDF), the scene's fixtures (boxes and
 cylinders) and the objects (their meshes as BVH models). A held object travels with the tool.

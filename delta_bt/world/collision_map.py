@@ -1,0 +1,115 @@
+"""Collision map for motion planning: voxel boxes from a point cloud plus the known fixtures.
+
+Points (base frame, m) are binned into cubic voxels of ``voxel`` size; occupied voxels are merged
+into as few axis-aligned boxes as a greedy sweep finds (runs along x, then equal runs along y,
+then equal rectangles along z), as the paper's "approximated collision map" of blue boxes.
+The target object's own points can be removed before a grasp (a vertical cylinder around it),
+and the held object is carried with the gripper by the collision checker.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from delta_bt import geometry as geo
+from delta_bt.world.scene import Fixture
+
+
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned box: ``center`` and ``size`` (m, base frame)."""
+
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class CollisionMap:
+    """Obstacles for the motion planner: merged voxel boxes and known fixtures."""
+
+    boxes: tuple[Box, ...]
+    fixtures: tuple[Fixture, ...] = ()
+    voxel: float = 0.02
+
+    def as_fixtures(self) -> dict[str, Fixture]:
+        """Every obstacle as a fixture (``map/<i>`` for the boxes), for :class:`CollisionWorld`."""
+        out = {f.name: f for f in self.fixtures}
+        for i, box in enumerate(self.boxes):
+            out[f"map/{i}"] = Fixture(f"map/{i}", "box", box.size, geo.transform(t=box.center),
+                                      (0.2, 0.4, 0.9, 0.5), False)
+        return out
+
+    def occupied(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point (N, 3) lies inside one of the boxes."""
+        points = np.atleast_2d(points)
+        inside = np.zeros(len(points), dtype=bool)
+        for box in self.boxes:
+            half = np.asarray(box.size) / 2
+            inside |= np.all(np.abs(points - np.asarray(box.center)) <= half + 1e-12, axis=1)
+        return inside
+
+
+def remove_cylinder(points: np.ndarray, center_xy: np.ndarray, radius: float, z_range: tuple[float, float],
+                    ) -> np.ndarray:
+    """``points`` without those inside a vertical cylinder (an object's own points, before a grasp)."""
+    points = np.asarray(points, dtype=float)
+    inside = (np.linalg.norm(points[:, :2] - np.asarray(center_xy), axis=1) <= radius) & (
+        points[:, 2] >= z_range[0]) & (points[:, 2] <= z_range[1])
+    return points[~inside]
+
+
+def build_map(points: np.ndarray, voxel: float = 0.02, fixtures: tuple[Fixture, ...] = (), min_points: int = 1,
+              ) -> CollisionMap:
+    """Voxelise ``points`` (N, 3; m) at ``voxel`` (m) and merge occupied voxels into boxes.
+
+    Args:
+        points: the cloud in the base frame.
+        voxel: voxel edge length (m).
+        fixtures: known fixtures to include as they are.
+        min_points: points needed to call a voxel occupied (1 keeps thin surfaces).
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    if voxel <= 0.0:
+        raise ValueError("voxel size must be positive")
+    if len(points) == 0:
+        return CollisionMap((), tuple(fixtures), voxel)
+    keys = np.floor(points / voxel).astype(np.int64)
+    origin = keys.min(axis=0)
+    cells, counts = np.unique(keys - origin, axis=0, return_counts=True)
+    cells = cells[counts >= min_points]
+    if len(cells) == 0:
+        return CollisionMap((), tuple(fixtures), voxel)
+    grid = np.zeros(cells.max(axis=0) + 1, dtype=bool)
+    grid[tuple(cells.T)] = True
+    boxes = []
+    for lo, hi in _merge(grid):
+        lo_m = (origin + np.asarray(lo)) * voxel
+        hi_m = (origin + np.asarray(hi)) * voxel
+        boxes.append(Box(tuple(float(v) for v in (lo_m + hi_m) / 2), tuple(float(v) for v in hi_m - lo_m)))
+    return CollisionMap(tuple(boxes), tuple(fixtures), voxel)
+
+
+def _merge(grid: np.ndarray) -> list[tuple[tuple[int, int, int], tuple[int, int, int]]]:
+    """Greedy box cover of the True cells: (low corner, high corner exclusive) in cell units."""
+    todo = grid.copy()
+    nx, ny, nz = grid.shape
+    boxes = []
+    for z in range(nz):
+        for y in range(ny):
+            for x in range(nx):
+                if not todo[x, y, z]:
+                    continue
+                x1 = x
+                while x1 + 1 < nx and todo[x1 + 1, y, z]:
+                    x1 += 1
+                y1 = y
+                while y1 + 1 < ny and todo[x:x1 + 1, y1 + 1, z].all():
+                    y1 += 1
+                z1 = z
+                while z1 + 1 < nz and todo[x:x1 + 1, y:y1 + 1, z1 + 1].all():
+                    z1 += 1
+                todo[x:x1 + 1, y:y1 + 1, z:z1 + 1] = False
+                boxes.append(((x, y, z), (x1 + 1, y1 + 1, z1 + 1)))
+    return boxes

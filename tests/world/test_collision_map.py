@@ -1,0 +1,46 @@
+import numpy as np
+import pytest
+from helpers import SCENES
+
+from delta_bt.sim.cloud import object_cloud
+from delta_bt.world.collision_map import build_map, remove_cylinder
+from delta_bt.world.scene import load_scene
+
+
+def test_a_filled_block_merges_into_one_box():
+    g = np.arange(0.005, 0.1, 0.01)
+    points = np.array(np.meshgrid(g, g[:5], g[:3], indexing="ij")).reshape(3, -1).T  # 10 x 5 x 3 cells of 1 cm
+    cmap = build_map(points, voxel=0.01)
+    assert len(cmap.boxes) == 1
+    np.testing.assert_allclose(cmap.boxes[0].size, [0.1, 0.05, 0.03], atol=1e-9)
+    np.testing.assert_allclose(cmap.boxes[0].center, [0.05, 0.025, 0.015], atol=1e-9)
+
+
+def test_boxes_cover_every_point_and_voxel_size_is_configurable():
+    scene = load_scene(SCENES / "chemical_lab.yaml")
+    cloud = object_cloud(scene.objects)
+    for voxel in (0.01, 0.02, 0.04):
+        cmap = build_map(cloud, voxel=voxel)
+        assert cmap.occupied(cloud).all()
+        assert 0 < len(cmap.boxes) < len(np.unique(np.floor(cloud / voxel), axis=0))  # merged
+        assert all(max(b.size) <= 0.5 for b in cmap.boxes)
+    coarse, fine = build_map(cloud, voxel=0.04), build_map(cloud, voxel=0.01)
+    assert len(coarse.boxes) < len(fine.boxes)
+
+
+def test_removing_the_target_frees_its_space():
+    scene = load_scene(SCENES / "chemical_lab.yaml")
+    cloud = object_cloud(scene.objects)
+    target = scene.objects["cylinder"]
+    centre = target.T_world_object[:3, 3] + [0.0, 0.0, 0.1]
+    assert build_map(cloud).occupied(centre[None] + [0.02, 0, 0]).any()
+    kept = remove_cylinder(cloud, target.T_world_object[:2, 3], target.model.footprint_radius + 0.005, (-0.01, 0.3))
+    cmap = build_map(kept)
+    assert not cmap.occupied(np.array([centre + [0.019, 0.0, 0.0], centre - [0.019, 0.0, 0.0]])).any()
+    assert cmap.occupied(object_cloud({"blue_beaker": scene.objects["blue_beaker"]})).all()
+
+
+def test_bad_voxel_and_empty_cloud():
+    with pytest.raises(ValueError):
+        build_map(np.zeros((3, 3)), voxel=0.0)
+    assert build_map(np.zeros((0, 3))).boxes == ()

@@ -17,8 +17,8 @@ import numpy as np
 from delta_bt import geometry as geo
 from delta_bt.errors import SimulationError, UnknownNameError
 from delta_bt.sim import rules
-from delta_bt.world.collision import CollisionWorld
 from delta_bt.types import Contact, ExecutionResult, GripperResult, JointTrajectory
+from delta_bt.world.collision import CollisionWorld
 from delta_bt.world.interfaces import RobotInterface
 from delta_bt.world.robot_config import Robot
 from delta_bt.world.scene import PlacedObject, Scene

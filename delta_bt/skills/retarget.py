@@ -73,6 +73,27 @@ def align(T_base_ee: np.ndarray, T_base_current: np.ndarray) -> np.ndarray:
     return out
 
 
-def retarget(T_base_obj: np.ndarray, T_obj_ee: np.ndarray, T_base_current: np.ndarray) -> np.ndarray:
-    """The aligned base-frame trajectory ``B tau_al`` for an object at ``T_base_obj``."""
+def facing_yaw(T_base_obj: np.ndarray, T_obj_ee: np.ndarray, T_base_current: np.ndarray) -> np.ndarray:
+    """``T_base_obj`` turned about its own z axis so that the demonstration approaches from the
+    side of the current end effector.
+
+    For a rotationally symmetric object every yaw is the same object, and the estimated yaw is
+    arbitrary: choosing the one whose demonstrated approach (start -> target, horizontally)
+    points the way from the end effector to the target keeps the alignment rotation small.
+    """
+    demo = to_base(T_base_obj, T_obj_ee)
+    approach = demo[-1, :3, 3] - demo[0, :3, 3]
+    wanted = demo[-1, :3, 3] - T_base_current[:3, 3]
+    if np.hypot(*approach[:2]) < MIN_DISTANCE or np.hypot(*wanted[:2]) < MIN_DISTANCE:
+        return T_base_obj
+    turn = np.arctan2(wanted[1], wanted[0]) - np.arctan2(approach[1], approach[0])
+    return T_base_obj @ geo.transform(geo.rot_z(turn))  # about the object's own axis
+
+
+def retarget(T_base_obj: np.ndarray, T_obj_ee: np.ndarray, T_base_current: np.ndarray,
+             symmetric: bool = False) -> np.ndarray:
+    """The aligned base-frame trajectory ``B tau_al`` for an object at ``T_base_obj``; for a
+    rotationally ``symmetric`` object the yaw is chosen by :func:`facing_yaw` first."""
+    if symmetric:
+        T_base_obj = facing_yaw(T_base_obj, T_obj_ee, T_base_current)
     return align(to_base(T_base_obj, T_obj_ee), T_base_current)

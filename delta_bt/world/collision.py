@@ -44,6 +44,15 @@ class _Body:
     name: str
     obj: fcl.CollisionObject
     T_offset: np.ndarray  # shape pose in the body's frame (link frame, object frame)
+    radius: float = 0.0  # bounding-sphere radius about the shape's origin (m)
+
+
+def _bounding_radius(kind: str, dims: tuple[float, ...]) -> float:
+    if kind == "box":
+        return float(np.linalg.norm(dims) / 2)
+    if kind == "cylinder":
+        return float(np.hypot(dims[0], dims[1] / 2))
+    return float(dims[0])
 
 
 class CollisionWorld:
@@ -72,7 +81,14 @@ class CollisionWorld:
         gripper_links = {robot.config.tool_frame, robot.config.flange_frame, "gripper_base_link",
                          *(robot.model.joint(j).child for j in robot.config.gripper.finger_joints)}
         self._gripper_links = gripper_links
-        self._self_pairs = [(a, b) for a, b in robot.config.collision_pairs]
+        index = {}
+        for i, body in enumerate(self._links):
+            index.setdefault(body.name, []).append(i)
+        pairs = [(i, j) for a, b in robot.config.collision_pairs for i in index.get(a, []) for j in index.get(b, [])]
+        self._pair_a = np.array([i for i, _ in pairs], dtype=int)
+        self._pair_b = np.array([j for _, j in pairs], dtype=int)
+        self._radii = np.array([b.radius for b in self._links])
+        self._centres = np.zeros((len(self._links), 3))
         self._held: str | None = None
         self._T_tool_held = np.eye(4)
         self._world = fcl.DynamicAABBTreeCollisionManager()
@@ -96,7 +112,8 @@ class CollisionWorld:
         return bvh
 
     def _link_body(self, shape: CollisionShape) -> _Body:
-        return _Body(shape.link, fcl.CollisionObject(_primitive(shape.kind, shape.dims)), shape.T_link_shape)
+        return _Body(shape.link, fcl.CollisionObject(_primitive(shape.kind, shape.dims)), shape.T_link_shape,
+                     _bounding_radius(shape.kind, shape.dims))
 
     # -- world state ---------------------------------------------------------------------------
     def set_object_pose(self, name: str, T_world_object: np.ndarray) -> None:
@@ -132,8 +149,10 @@ class CollisionWorld:
         """
         contacts: list[Contact] = []
         moving = []
-        for body in self._links:
-            body.obj.setTransform(_transform(link_poses[body.name] @ body.T_offset))
+        for i, body in enumerate(self._links):
+            T = link_poses[body.name] @ body.T_offset
+            self._centres[i] = T[:3, 3]
+            body.obj.setTransform(_transform(T))
             if body.name not in self._static_links:
                 moving.append(body)
         if self._held is not None:
@@ -155,22 +174,20 @@ class CollisionWorld:
         return contacts[:1] if first_only else contacts
 
     def _self_contacts(self, first_only: bool) -> list[Contact]:
-        by_link: dict[str, list[_Body]] = {}
-        for body in self._links:
-            by_link.setdefault(body.name, []).append(body)
         found = []
-        pairs = [(by_link.get(a, []), by_link.get(b, [])) for a, b in self._self_pairs]
+        # Only pairs whose bounding spheres overlap can touch.
+        gap = np.linalg.norm(self._centres[self._pair_a] - self._centres[self._pair_b], axis=1)
+        near = np.nonzero(gap <= self._radii[self._pair_a] + self._radii[self._pair_b])[0]
+        pairs = [(self._links[self._pair_a[k]], self._links[self._pair_b[k]]) for k in near]
         if self._held is not None:
-            held = [self._objects[self._held]]
-            pairs += [(held, bodies) for link, bodies in by_link.items() if link not in self._gripper_links]
-        for group_a, group_b in pairs:
-            for a in group_a:
-                for b in group_b:
-                    contact = self._collide(a, b)
-                    if contact is not None:
-                        found.append(contact)
-                        if first_only:
-                            return found
+            held = self._objects[self._held]
+            pairs += [(held, b) for b in self._links if b.name not in self._gripper_links]
+        for a, b in pairs:
+            contact = self._collide(a, b)
+            if contact is not None:
+                found.append(contact)
+                if first_only:
+                    return found
         return found
 
     @staticmethod

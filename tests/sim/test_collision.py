@@ -4,8 +4,8 @@ from helpers import SCENE_NAMES, SCENES, horizontal_grasp_pose
 
 from delta_bt import geometry as geo
 from delta_bt.motion.ik import ToolIK
-from delta_bt.world.collision import CONTACT_MARGIN
 from delta_bt.sim.simulator import KinematicSimulator
+from delta_bt.world.collision import CONTACT_MARGIN
 from delta_bt.world.scene import load_scene
 
 

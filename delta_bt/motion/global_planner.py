@@ -1,0 +1,208 @@
+"""Global joint-space planning with OMPL: from the current configuration to the start of the
+demonstration-based trajectory, avoiding the collision map.
+
+RRTConnect by default (any planner of ``PLANNERS``), path simplification, then the trapezoidal
+time parameterisation of :mod:`delta_bt.motion.timing`. OMPL's ``solve()`` holds the GIL, so
+:class:`PlanningWorker` runs requests in a separate process that the executive polls and can
+stop mid-plan; :func:`plan_joint_path` is the in-process call.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from delta_bt.errors import UnknownNameError
+from delta_bt.motion.checker import MotionChecker
+from delta_bt.world.collision_map import CollisionMap
+from delta_bt.world.objects import ObjectModel
+from delta_bt.world.robot_config import Robot
+
+
+def _planners() -> dict:
+    from ompl import geometric as og
+
+    return {"RRTConnect": og.RRTConnect, "RRT": og.RRT, "RRTstar": og.RRTstar, "PRM": og.PRM,
+            "PRMstar": og.PRMstar, "InformedRRTstar": og.InformedRRTstar}
+
+
+PLANNER_NAMES = ("RRTConnect", "RRT", "RRTstar", "PRM", "PRMstar", "InformedRRTstar")
+
+
+@dataclass(frozen=True)
+class GlobalPlannerConfig:
+    """Planner choice and budgets.
+
+    Attributes:
+        planner: an OMPL geometric planner of ``PLANNER_NAMES``.
+        time_budget_s: the most time one solve may take (s).
+        edge_resolution: joint step (rad) at which OMPL checks motions between states; the final
+            trajectory is checked again at 5 mm by :func:`delta_bt.motion.validate.validate`.
+        simplify: shortcut and smooth the path.
+        seed: OMPL's random seed (set once per process, before its first use).
+        range: longest tree edge (rad) of tree planners; short edges are cheap to check.
+    """
+
+    planner: str = "RRTConnect"
+    time_budget_s: float = 1.0
+    edge_resolution: float = 0.02
+    simplify: bool = True
+    seed: int = 0
+    range: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.planner not in PLANNER_NAMES:
+            raise UnknownNameError("OMPL planner", self.planner, list(PLANNER_NAMES))
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """A collision-free joint path (K, dof) from start to goal, or why there is none."""
+
+    ok: bool
+    path: np.ndarray
+    reason: str
+    seconds: float
+    checks: int
+
+
+_seeded = False
+
+
+def _seed_once(seed: int) -> None:
+    global _seeded
+    if not _seeded:
+        from ompl import util as ou
+
+        ou.setLogLevel(ou.LogLevel.LOG_NONE) if hasattr(ou, "LogLevel") else ou.setLogLevel(ou.LOG_NONE)
+        ou.RNG.setSeed(seed)
+        _seeded = True
+
+
+def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray,
+                    config: GlobalPlannerConfig = GlobalPlannerConfig()) -> PathResult:
+    """Plan from ``q_start`` to ``q_goal`` (rad) in this process."""
+    started = time.perf_counter()
+    checks_before = checker.checks
+    robot = checker.robot
+    q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+
+    def done(ok: bool, path: np.ndarray, reason: str = "") -> PathResult:
+        return PathResult(ok, path, reason, time.perf_counter() - started, checker.checks - checks_before)
+
+    for label, q in (("start", q_start), ("goal", q_goal)):
+        contacts = checker.contacts(q) if robot.within_limits(q) else []
+        if not robot.within_limits(q) or contacts:
+            why = f"'{contacts[0].body_a}' touches '{contacts[0].body_b}'" if contacts else "outside the joint limits"
+            return done(False, np.zeros((0, robot.dof)), f"the {label} configuration is invalid: {why}")
+    steps = int(np.ceil(np.abs(q_goal - q_start).max() / config.edge_resolution)) + 1
+    straight = q_start + np.linspace(0.0, 1.0, max(2, steps))[:, None] * (q_goal - q_start)
+    if checker.first_invalid(straight) is None:
+        return done(True, np.array([q_start, q_goal]))
+
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    _seed_once(config.seed)
+    space = ob.RealVectorStateSpace(robot.dof)
+    bounds = ob.RealVectorBounds(robot.dof)
+    for i in range(robot.dof):
+        bounds.setLow(i, float(robot.lower[i]))
+        bounds.setHigh(i, float(robot.upper[i]))
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+    setup.setStateValidityChecker(lambda s: checker.valid(np.array([s[i] for i in range(robot.dof)])))
+    info = setup.getSpaceInformation()
+    info.setStateValidityCheckingResolution(config.edge_resolution / space.getMaximumExtent())
+    start, goal = space.allocState(), space.allocState()
+    for i in range(robot.dof):
+        start[i], goal[i] = float(q_start[i]), float(q_goal[i])
+    setup.setStartAndGoalStates(start, goal)
+    planner = _planners()[config.planner](info)
+    if config.range > 0 and hasattr(planner, "setRange"):
+        planner.setRange(config.range)
+    setup.setPlanner(planner)
+    solved = setup.solve(config.time_budget_s)
+    if not solved or not setup.haveExactSolutionPath():
+        return done(False, np.zeros((0, robot.dof)),
+                    f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
+    if config.simplify:
+        setup.simplifySolution()
+    solution = setup.getSolutionPath()
+    path = np.array([[solution.getState(k)[i] for i in range(robot.dof)] for k in range(solution.getStateCount())])
+    return done(True, path)
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """Everything a planning process needs (picklable)."""
+
+    robot_dir: str
+    cmap: CollisionMap
+    width: float
+    held: tuple[ObjectModel, np.ndarray] | None
+    q_start: np.ndarray
+    q_goal: np.ndarray
+    config: GlobalPlannerConfig
+
+
+def _serve(connection) -> None:  # the worker process's loop
+    robots: dict[str, Robot] = {}
+    while True:
+        request = connection.recv()
+        if request is None:
+            return
+        robot = robots.setdefault(request.robot_dir, Robot(Path(request.robot_dir)))
+        checker = MotionChecker(robot, request.cmap, request.width, request.held)
+        connection.send(plan_joint_path(checker, request.q_start, request.q_goal, request.config))
+
+
+class PlanningWorker:
+    """A planning process: :meth:`submit` returns at once, :meth:`poll` gives the result when ready,
+    :meth:`cancel` stops a plan mid-solve (the process is replaced on the next submit)."""
+
+    def __init__(self) -> None:
+        self._process: mp.Process | None = None
+        self._connection = None
+        self._busy = False
+
+    def _ensure(self) -> None:
+        if self._process is None or not self._process.is_alive():
+            context = mp.get_context("spawn")
+            parent, child = context.Pipe()
+            self._process = context.Process(target=_serve, args=(child,), daemon=True)
+            self._process.start()
+            self._connection = parent
+
+    def submit(self, request: PlanRequest) -> None:
+        """Start planning ``request``."""
+        if self._busy:
+            raise RuntimeError("the planning worker is busy; poll() or cancel() first")
+        self._ensure()
+        self._connection.send(request)
+        self._busy = True
+
+    def poll(self, timeout: float = 0.0) -> PathResult | None:
+        """The result if the plan is done within ``timeout`` (s), else None."""
+        if not self._busy or not self._connection.poll(timeout):
+            return None
+        self._busy = False
+        return self._connection.recv()
+
+    def cancel(self) -> None:
+        """Stop the running plan (terminates the process)."""
+        if self._process is not None and self._process.is_alive():
+            self._process.terminate()
+            self._process.join(timeout=5)
+        self._process, self._connection, self._busy = None, None, False
+
+    def close(self) -> None:
+        """End the worker process."""
+        if self._process is not None and self._process.is_alive() and not self._busy:
+            self._connection.send(None)
+            self._process.join(timeout=5)
+        self.cancel()

@@ -1,0 +1,156 @@
+"""The last-inch motion planner: a demonstrated trajectory becomes a validated arm motion.
+
+For an estimated object pose: retarget the demonstration (``delta_bt.skills.retarget``), solve
+IK for its first waypoint (nearest the current configuration), plan a collision-free joint path
+there with OMPL (stage 1), follow the aligned waypoints with placo's QP IK (stage 2), time both
+and validate both. When a stage fails, the object pose is perturbed by the next entry of the
+perturbation schedule and everything is planned again; every failed attempt keeps its reason.
+Nothing that fails validation is returned as executable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from delta_bt import geometry as geo
+from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
+from delta_bt.motion.ik import IKError, ToolIK
+from delta_bt.motion.timing import simplify_path, time_parameterize
+from delta_bt.motion.tracking import Tracker, TrackingConfig, TrackingResult
+from delta_bt.motion.validate import validate
+from delta_bt.skills.retarget import retarget
+from delta_bt.types import JointTrajectory
+from delta_bt.world.collision_map import CollisionMap
+from delta_bt.world.objects import ObjectModel
+from delta_bt.world.robot_config import Robot
+
+
+@dataclass(frozen=True)
+class PerturbationSchedule:
+    """Object-pose perturbations tried in order after the unperturbed pose: each translation
+    magnitude (m) along ±x, ±y, ±z, then each yaw (rad) both ways, all within the bounds."""
+
+    translations: tuple[float, ...] = (0.005, 0.01)
+    rotations: tuple[float, ...] = (np.radians(3.0), np.radians(6.0))
+    max_translation: float = 0.015
+    max_rotation: float = np.radians(8.0)
+
+    def offsets(self) -> list[tuple[float, float, float, float]]:
+        """(dx, dy, dz, dyaw) in the object frame, the unperturbed pose first."""
+        out = [(0.0, 0.0, 0.0, 0.0)]
+        for d in self.translations:
+            if d <= self.max_translation:
+                for axis in range(3):
+                    for sign in (1.0, -1.0):
+                        offset = [0.0, 0.0, 0.0, 0.0]
+                        offset[axis] = sign * d
+                        out.append(tuple(offset))
+        for r in self.rotations:
+            if r <= self.max_rotation:
+                out += [(0.0, 0.0, 0.0, r), (0.0, 0.0, 0.0, -r)]
+        return out
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One try at an object-pose offset: the stage that failed (or "ok") and why."""
+
+    offset: tuple[float, float, float, float]
+    stage: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """The validated motion, or the reasons of every failed attempt."""
+
+    ok: bool
+    approach: JointTrajectory | None = None
+    follow: JointTrajectory | None = None
+    waypoints: np.ndarray | None = None
+    tracking: TrackingResult | None = None
+    attempts: tuple[Attempt, ...] = ()
+    plan_seconds: float = 0.0
+
+    @property
+    def reason(self) -> str:
+        """Why planning failed (every attempt), or ''."""
+        return "" if self.ok else "; ".join(f"{a.offset}: {a.stage}: {a.reason}" for a in self.attempts)
+
+
+@dataclass
+class LastInchPlanner:
+    """Plans skill motions for one robot, collision map and gripper state.
+
+    Args:
+        robot: the robot.
+        cmap: obstacles for the global stage.
+        follow_map: obstacles for the last inch (the target's own points removed for a grasp);
+            defaults to ``cmap``.
+        width: gripper opening (m) during the motion.
+        held: held object's model and ``T_tool_object``.
+        target: the manipulated object's mesh model; the last inch is checked against it at its
+            estimated pose (precisely, where voxels would be too coarse), and when it is
+            rotationally symmetric its yaw is chosen to face the robot.
+    """
+
+    robot: Robot
+    cmap: CollisionMap
+    width: float
+    follow_map: CollisionMap | None = None
+    held: tuple[ObjectModel, np.ndarray] | None = None
+    target: ObjectModel | None = None
+    global_config: GlobalPlannerConfig = field(default_factory=GlobalPlannerConfig)
+    tracking_config: TrackingConfig = field(default_factory=TrackingConfig)
+    schedule: PerturbationSchedule = field(default_factory=PerturbationSchedule)
+
+    def __post_init__(self) -> None:
+        follow = self.follow_map if self.follow_map is not None else self.cmap
+        self.ik = ToolIK(self.robot)
+        self.checker = MotionChecker(self.robot, self.cmap, self.width, self.held)
+        self._follow_map = follow
+        self.tracker = Tracker(self.robot, follow, self.tracking_config)
+
+    def plan(self, q_current: np.ndarray, T_base_obj: np.ndarray, T_obj_ee: np.ndarray) -> MotionPlan:
+        """Plan the skill whose demonstration is ``T_obj_ee`` (N, 4, 4) for the object at ``T_base_obj``."""
+        attempts: list[Attempt] = []
+        seconds = 0.0
+        T_current = self.robot.tool_pose(q_current)
+        for offset in self.schedule.offsets():
+            dx, dy, dz, dyaw = offset
+            T_obj = T_base_obj @ geo.transform(geo.rot_z(dyaw), (dx, dy, dz))
+            symmetric = self.target is not None and self.target.rotationally_symmetric
+            waypoints = retarget(T_obj, T_obj_ee, T_current, symmetric=symmetric)
+            try:
+                q_start = self.ik.solve(waypoints[0], q_current)
+            except IKError as exc:
+                attempts.append(Attempt(offset, "ik", str(exc)))
+                continue
+            path = plan_joint_path(self.checker, q_current, q_start, self.global_config)
+            seconds += path.seconds
+            if not path.ok:
+                attempts.append(Attempt(offset, "global", path.reason))
+                continue
+            approach = time_parameterize(path.path, self.robot.velocity_limits)
+            problems = validate(approach, self.checker, q_current)
+            if problems:
+                attempts.append(Attempt(offset, "validate approach", "; ".join(p.detail for p in problems)))
+                continue
+            tracked = self.tracker.track(waypoints, q_start, self.width)
+            if not tracked.ok:
+                attempts.append(Attempt(offset, "tracking", tracked.reason))
+                continue
+            follow = time_parameterize(simplify_path(np.vstack([q_start, tracked.positions])),
+                                       self.robot.velocity_limits, velocity_fraction=0.5)
+            follow_checker = MotionChecker(self.robot, self._follow_map, self.width, self.held,
+                                           target=(self.target, T_base_obj) if self.target else None)
+            problems = validate(follow, follow_checker, q_start)
+            if problems:
+                attempts.append(Attempt(offset, "validate follow", "; ".join(p.detail for p in problems)))
+                continue
+            attempts.append(Attempt(offset, "ok", ""))
+            return MotionPlan(True, approach, follow, waypoints, tracked, tuple(attempts), seconds)
+        return MotionPlan(False, attempts=tuple(attempts), plan_seconds=seconds)

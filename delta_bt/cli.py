@@ -151,6 +151,24 @@ def _bench_planning(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_motion(args: argparse.Namespace) -> int:
+    from delta_bt.eval import bench_motion
+
+    result = bench_motion.run(queries=args.queries, seed=args.seed)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"QP IK step (placo, no collision constraint), median: {result['ik_step_us_median']:.1f} us")
+    for scene, row in result["scenes"].items():
+        rate = "n/a" if row["success_rate"] is None else f"{row['success_rate'] * 100:.1f} %"
+        print(f"{scene}: {row['reachable']}/{row['queries']} reachable queries, global planning success {rate}, "
+              f"time median {row['plan_ms_median']} ms, p90 {row['plan_ms_p90']} ms, p99 {row['plan_ms_p99']} ms; "
+              f"last-inch final error median {row['final_pos_err_mm_median']} mm, "
+              f"{row['final_rot_err_deg_median']} deg; executed {row['executed']}, "
+              f"with a collision: {row['collision_fraction']}")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from delta_bt.eval import demo
 
@@ -188,6 +206,11 @@ def build_parser() -> argparse.ArgumentParser:
     planning.add_argument("--repeats", type=int, default=5, help="repeats of the grounded search per problem")
     planning.add_argument("--json", action="store_true", help="print one JSON object")
     planning.set_defaults(func=_bench_planning)
+    motion = bench_kinds.add_parser("motion", help="global planning, IK and last-inch tracking over seeded queries")
+    motion.add_argument("--queries", type=int, default=100, help="seeded queries per scene")
+    motion.add_argument("--seed", type=int, default=0)
+    motion.add_argument("--json", action="store_true", help="print one JSON object")
+    motion.set_defaults(func=_bench_motion)
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')

@@ -42,17 +42,18 @@ class GlobalPlannerConfig:
         time_budget_s: the most time one solve may take (s).
         edge_resolution: joint step (rad) at which OMPL checks motions between states; the final
             trajectory is checked again at 5 mm by :func:`delta_bt.motion.validate.validate`.
-        simplify: shortcut and smooth the path.
+        simplify: shortcut and smooth the path, for at most ``simplify_budget_s`` (s).
         seed: OMPL's random seed (set once per process, before its first use).
         range: longest tree edge (rad) of tree planners; short edges are cheap to check.
     """
 
     planner: str = "RRTConnect"
     time_budget_s: float = 1.0
-    edge_resolution: float = 0.02
+    edge_resolution: float = 0.05
     simplify: bool = True
+    simplify_budget_s: float = 0.02
     seed: int = 0
-    range: float = 0.5
+    range: float = 1.0
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNER_NAMES:
@@ -131,7 +132,7 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
         return done(False, np.zeros((0, robot.dof)),
                     f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
     if config.simplify:
-        setup.simplifySolution()
+        setup.simplifySolution(config.simplify_budget_s)
     solution = setup.getSolutionPath()
     path = np.array([[solution.getState(k)[i] for i in range(robot.dof)] for k in range(solution.getStateCount())])
     return done(True, path)

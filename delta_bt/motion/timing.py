@@ -7,6 +7,8 @@ joint stays within ``velocity_fraction`` of its velocity limit and within the ac
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from delta_bt.types import JointTrajectory
@@ -31,7 +33,7 @@ def time_parameterize(path: np.ndarray, velocity_limits: np.ndarray, acceleratio
     path = np.asarray(path, dtype=float)
     times, samples = [0.0], [path[0]]
     t0 = 0.0
-    for a, b in zip(path[:-1], path[1:]):
+    for a, b in itertools.pairwise(path):
         delta = b - a
         span = np.abs(delta)
         if span.max() < 1e-12:

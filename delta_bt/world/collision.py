@@ -161,8 +161,10 @@ class CollisionWorld:
             held.obj.setTransform(_transform(T_world_object @ held.T_offset))
             moving.append(held)
         request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
+        data = fcl.CollisionData(request=request)  # building one costs more than a query: share it
         for body in moving:
-            data = fcl.CollisionData(request=request)
+            if not first_only:
+                data = fcl.CollisionData(request=request)
             self._world.collide(body.obj, data, fcl.defaultCollisionCallback)
             if data.result.is_collision:
                 c = data.result.contacts[0]

@@ -164,8 +164,9 @@ def _bench_motion(args: argparse.Namespace) -> int:
         print(f"{scene}: {row['reachable']}/{row['queries']} reachable queries, global planning success {rate}, "
               f"time median {row['plan_ms_median']} ms, p90 {row['plan_ms_p90']} ms, p99 {row['plan_ms_p99']} ms; "
               f"last-inch final error median {row['final_pos_err_mm_median']} mm, "
-              f"{row['final_rot_err_deg_median']} deg; executed {row['executed']}, "
-              f"with a collision: {row['collision_fraction']}")
+              f"{row['final_rot_err_deg_median']} deg; tracking failures {row['tracking_failures']}, "
+              f"rejected by validation {row['validation_rejections']}, executed {row['executed']}, "
+              f"fraction with a collision: {row['collision_fraction']}")
     return 0
 
 

@@ -81,7 +81,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
     planner_config = GlobalPlannerConfig(time_budget_s=time_budget_s, seed=seed)
     for scene_name in SCENES:
         plan_ms, pos_err, rot_err = [], [], []
-        successes = executed = collided = reachable = 0
+        successes = executed = collided = reachable = track_failed = invalid = 0
         for q in range(queries):
             scene = load_scene(config.CONFIG_ROOT / "scenes" / f"{scene_name}.yaml", seed + q)
             names = list(scene.objects)
@@ -113,6 +113,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
                                                    target.model.footprint_radius + 0.01, (-1.0, 1.0)), 0.02, fixtures)
             tracked = Tracker(robot, follow_map).track(waypoints, q_start, width)
             if not tracked.ok:
+                track_failed += 1
                 continue
             pos_err.append(float(tracked.position_errors[-1]) * 1e3)
             rot_err.append(float(np.degrees(tracked.orientation_errors[-1])))
@@ -120,6 +121,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
                                        robot.velocity_limits, velocity_fraction=0.5)
             follow_checker = MotionChecker(robot, follow_map, width, target=(target.model, target.T_world_object))
             if validate(approach, checker, home) or validate(follow, follow_checker, q_start):
+                invalid += 1
                 continue  # never executed: validation stands between planning and the robot
             sim = KinematicSimulator(scene)
             sim.open_gripper(width)
@@ -134,6 +136,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
             "plan_ms_median": _percentile(plan_ms, 50), "plan_ms_p90": _percentile(plan_ms, 90),
             "plan_ms_p99": _percentile(plan_ms, 99),
             "final_pos_err_mm_median": _percentile(pos_err, 50), "final_rot_err_deg_median": _percentile(rot_err, 50),
+            "tracking_failures": track_failed, "validation_rejections": invalid,
             "executed": executed, "collision_fraction": round(collided / executed, 4) if executed else None,
         }
     return result

@@ -42,7 +42,8 @@ class GlobalPlannerConfig:
         time_budget_s: the most time one solve may take (s).
         edge_resolution: joint step (rad) at which OMPL checks motions between states; the final
             trajectory is checked again at 5 mm by :func:`delta_bt.motion.validate.validate`.
-        simplify: shortcut and smooth the path, for at most ``simplify_budget_s`` (s).
+        simplify: shorten the path by greedy shortcuts (OMPL's own simplifier costs about ten
+            times the solve here).
         seed: OMPL's random seed (set once per process, before its first use).
         range: longest tree edge (rad) of tree planners; short edges are cheap to check.
     """
@@ -51,7 +52,6 @@ class GlobalPlannerConfig:
     time_budget_s: float = 1.0
     edge_resolution: float = 0.05
     simplify: bool = True
-    simplify_budget_s: float = 0.02
     seed: int = 0
     range: float = 1.0
 
@@ -111,9 +111,13 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
     _seed_once(config.seed)
     space = ob.RealVectorStateSpace(robot.dof)
     bounds = ob.RealVectorBounds(robot.dof)
+    # Joints with a wide (continuous, +-2 pi) range are searched within pi of the start and goal:
+    # the rest of their range only repeats the same arm poses.
+    low = np.maximum(robot.lower, np.minimum(q_start, q_goal) - np.pi)
+    high = np.minimum(robot.upper, np.maximum(q_start, q_goal) + np.pi)
     for i in range(robot.dof):
-        bounds.setLow(i, float(robot.lower[i]))
-        bounds.setHigh(i, float(robot.upper[i]))
+        bounds.setLow(i, float(low[i]))
+        bounds.setHigh(i, float(high[i]))
     space.setBounds(bounds)
     setup = og.SimpleSetup(space)
     setup.setStateValidityChecker(lambda s: checker.valid(np.array([s[i] for i in range(robot.dof)])))
@@ -131,11 +135,29 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
     if not solved or not setup.haveExactSolutionPath():
         return done(False, np.zeros((0, robot.dof)),
                     f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
-    if config.simplify:
-        setup.simplifySolution(config.simplify_budget_s)
     solution = setup.getSolutionPath()
     path = np.array([[solution.getState(k)[i] for i in range(robot.dof)] for k in range(solution.getStateCount())])
+    if config.simplify:
+        path = shortcut(path, checker, config.edge_resolution)
     return done(True, path)
+
+
+def _segment_free(checker: MotionChecker, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+    steps = max(2, int(np.ceil(np.abs(b - a).max() / resolution)) + 1)
+    return checker.first_invalid(a + np.linspace(0.0, 1.0, steps)[1:-1, None] * (b - a)) is None
+
+
+def shortcut(path: np.ndarray, checker: MotionChecker, resolution: float) -> np.ndarray:
+    """Greedy string pulling: from each kept state jump to the farthest state a straight
+    collision-free segment reaches (segments checked every ``resolution`` rad)."""
+    kept, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not _segment_free(checker, path[i], path[j], resolution):
+            j -= 1
+        kept.append(path[j])
+        i = j
+    return np.array(kept)
 
 
 @dataclass(frozen=True)

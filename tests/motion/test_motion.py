@@ -217,3 +217,16 @@ def test_bench_motion_json(capsys):
         assert {"success_rate", "plan_ms_median", "plan_ms_p90", "plan_ms_p99", "final_pos_err_mm_median",
                 "final_rot_err_deg_median", "collision_fraction"} <= set(row)
         assert row["collision_fraction"] in (0.0, None)
+
+
+def test_held_object_is_carried_by_the_checker(robot, catalogue):
+    q = robot.named("home")
+    tool = robot.tool_pose(q)
+    below = tool[:3, 3] - [0.0, 0.0, 0.12]  # under the tool: where a held bottle hangs, not the gripper
+    box = Box(tuple(below), (0.1, 0.1, 0.03))  # wider than the bottle: it cuts the bottle's wall
+    empty = MotionChecker(robot, CollisionMap((box,)), 0.07)
+    assert empty.valid(q)
+    T_tool_object = geo.invert(tool) @ geo.transform(t=tool[:3, 3] - [0.0, 0.0, 0.2])  # bottle held upright
+    holding = MotionChecker(robot, CollisionMap((box,)), 0.07, held=(catalogue["glass_bottle"], T_tool_object))
+    assert not holding.valid(q)
+    assert holding.contacts(q)[0].body_a == "held"

@@ -43,7 +43,8 @@ class StereoFrame:
 
     ``left``/``right`` are HxWx3 uint8 RGB images; ``T_base_left`` the left optical frame's pose
     (4x4, base frame) at capture; ``K`` the 3x3 left intrinsics (px); ``baseline`` in m;
-    ``stamp`` in s.
+    ``stamp`` in s; ``depth`` the sensor's own depth map for the left image (m, NaN where it
+    has none), when the camera computes one.
     """
 
     left: np.ndarray
@@ -52,6 +53,7 @@ class StereoFrame:
     K: np.ndarray
     baseline: float
     stamp: float
+    depth: np.ndarray | None = None
 
 
 class CameraInterface(ABC):

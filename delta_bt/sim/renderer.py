@@ -95,7 +95,8 @@ class StereoRenderer:
         self.sensor = sensor
         u, v = np.meshgrid(np.arange(width) + 0.0, np.arange(height) + 0.0)
         cam = self.camera
-        self._rays_cam = np.stack([(u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, np.ones_like(u)], axis=-1).reshape(-1, 3)
+        rays = np.stack([(u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, np.ones_like(u)], axis=-1)
+        self._rays_cam = rays.reshape(-1, 3)
         self._ray_norms = np.linalg.norm(self._rays_cam, axis=1)
 
     def _meshes(self, fixtures: dict[str, Fixture], objects: dict[str, PlacedObject]) -> _SceneMeshes:

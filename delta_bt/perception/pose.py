@@ -1,0 +1,228 @@
+"""Novel-object 6D pose estimation from a mesh, depth and a mask (FoundationPose's role).
+
+``MeshPoseEstimator`` (the default):
+
+1. Multi-hypothesis initialisation: the object stands on the support below its points (upright),
+   its axis behind the visible points along the view; for rotationally symmetric objects (whose
+   yaw is unobservable) at three depths (0.3, 0.7, 1.0 radius), otherwise at ``yaw_hypotheses``
+   yaws.
+2. Robust point-to-plane ICP (Huber-weighted, trimmed) of the observed points against the mesh
+   surface samples that face the camera, refining all six degrees of freedom.
+3. Render-and-compare scoring by projection: inlier share of the observed points near the model
+   surface, minus the share of model points that project where the depth image shows something
+   farther behind them (space the model would occupy but the camera sees through).
+4. The best-scoring hypothesis wins; its score is the confidence.
+
+``track`` refines from a previous pose (one hypothesis). Baselines for the evaluation:
+``category`` (YODO-like: a category-mean cylinder of the class's typical size, no instance
+mesh) and ``position`` (centroid only, upright and yaw 0 assumed: the paper's ablation 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+from scipy.spatial import cKDTree
+
+from delta_bt import geometry as geo
+from delta_bt.errors import UnknownNameError
+from delta_bt.world.objects import ObjectModel
+
+
+@dataclass(frozen=True)
+class PoseEstimate:
+    """``T_base_object`` with a confidence in [0, 1], or a failure reason."""
+
+    T_base_object: np.ndarray | None
+    confidence: float
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """Whether a pose was found."""
+        return self.T_base_object is not None
+
+
+def _samples(model: ObjectModel, count: int = 3000) -> tuple[np.ndarray, np.ndarray]:
+    points, faces = trimesh.sample.sample_surface(model.mesh, count, seed=0)
+    return np.asarray(points), model.mesh.face_normals[faces]
+
+
+class MeshPoseEstimator:
+    """Pose from an instance mesh (see the module docstring).
+
+    Args:
+        yaw_hypotheses: yaws tried for objects without rotational symmetry.
+        iterations: ICP iterations per hypothesis.
+        inlier_distance: distance (m) under which an observed point counts as on the model.
+    """
+
+    name = "mesh"
+
+    def __init__(self, yaw_hypotheses: int = 8, iterations: int = 25, inlier_distance: float = 0.004,
+                 max_points: int = 1500, seed: int = 0) -> None:
+        self.yaw_hypotheses = yaw_hypotheses
+        self.iterations = iterations
+        self.inlier_distance = inlier_distance
+        self.max_points = max_points
+        self.rng = np.random.default_rng(seed)
+        self._cache: dict[str, tuple[np.ndarray, np.ndarray, cKDTree]] = {}
+
+    def _model(self, model: ObjectModel):
+        if model.name not in self._cache:
+            points, normals = _samples(model)
+            self._cache[model.name] = (points, normals, cKDTree(points))
+        return self._cache[model.name]
+
+    def estimate(self, model: ObjectModel, points: np.ndarray, T_base_cam: np.ndarray, support_z: float | None = None,
+                 depth: np.ndarray | None = None, K: np.ndarray | None = None) -> PoseEstimate:
+        """Estimate from observed base-frame ``points`` of the object (its mask's depth)."""
+        if len(points) < 30:
+            return PoseEstimate(None, 0.0, f"only {len(points)} depth points on the object (need 30)")
+        if len(points) > self.max_points:
+            points = points[self.rng.choice(len(points), self.max_points, replace=False)]
+        base_z = float(np.percentile(points[:, 2], 1)) if support_z is None else support_z
+        view = points.mean(axis=0) - T_base_cam[:3, 3]
+        view[2] = 0.0
+        view /= max(np.linalg.norm(view), 1e-9)
+        radius = model.outer_radius_at(np.clip(points[:, 2] - base_z, 0.0, model.height))
+        r = float(np.median(radius))
+        if model.rotationally_symmetric:  # yaw is unobservable: vary how deep the axis lies instead
+            hypotheses = [(0.0, k * r) for k in (0.3, 0.7, 1.0)]
+        else:
+            hypotheses = [(yaw, 0.7 * r) for yaw in np.linspace(0.0, 2 * np.pi, self.yaw_hypotheses, endpoint=False)]
+        best = PoseEstimate(None, -np.inf, "no hypothesis converged")
+        for yaw, depth_offset in hypotheses:
+            centre = points[:, :2].mean(axis=0) + view[:2] * depth_offset
+            T0 = geo.transform(geo.rot_z(yaw), (centre[0], centre[1], base_z))
+            T = self._icp(model, points, T0, T_base_cam)
+            score = self._score(model, points, T, T_base_cam, depth, K)
+            if score > best.confidence:
+                best = PoseEstimate(T, score)
+        if best.T_base_object is None:
+            return best
+        return PoseEstimate(best.T_base_object, float(np.clip(best.confidence, 0.0, 1.0)))
+
+    def track(self, model: ObjectModel, points: np.ndarray, T_previous: np.ndarray, T_base_cam: np.ndarray,
+              ) -> PoseEstimate:
+        """Refine the previous pose to the new points (tracking over frames)."""
+        if len(points) < 30:
+            return PoseEstimate(None, 0.0, f"only {len(points)} depth points on the object (need 30)")
+        T = self._icp(model, points, T_previous, T_base_cam)
+        return PoseEstimate(T, float(np.clip(self._score(model, points, T, T_base_cam, None, None), 0.0, 1.0)))
+
+    def _icp(self, model: ObjectModel, points: np.ndarray, T: np.ndarray, T_base_cam: np.ndarray) -> np.ndarray:
+        samples, normals, _ = self._model(model)
+        T = T.copy()
+        for it in range(self.iterations):
+            # Model points facing the camera, in the base frame.
+            world = geo.apply(T, samples)
+            facing = np.einsum("ij,ij->i", normals @ T[:3, :3].T, T_base_cam[:3, 3] - world) > 0
+            tree = cKDTree(world[facing])
+            dist, idx = tree.query(points)
+            target = world[facing][idx]
+            n = (normals[facing] @ T[:3, :3].T)[idx]
+            trim = dist < max(0.02 * (0.7 ** it), 3 * self.inlier_distance)
+            if trim.sum() < 10:
+                break
+            p, q, nn = points[trim], target[trim], n[trim]
+            r = np.einsum("ij,ij->i", p - q, nn)
+            w = np.where(np.abs(r) < 0.003, 1.0, 0.003 / np.maximum(np.abs(r), 1e-12))  # Huber
+            A = np.hstack([np.cross(q, nn), nn]) * np.sqrt(w)[:, None]
+            b = -r * np.sqrt(w)
+            delta, *_ = np.linalg.lstsq(A, b, rcond=None)
+            # The observed points move onto the model: the model moves by the inverse.
+            D = geo.transform(geo.rotvec_to_matrix(delta[:3]), delta[3:])
+            T = geo.invert(D) @ T
+            if np.linalg.norm(delta) < 1e-6:
+                break
+        return T
+
+    def _score(self, model: ObjectModel, points: np.ndarray, T: np.ndarray, T_base_cam: np.ndarray,
+               depth: np.ndarray | None, K: np.ndarray | None) -> float:
+        samples, normals, tree = self._model(model)
+        local = geo.apply(geo.invert(T), points)
+        dist, _ = tree.query(local)
+        inliers = float(np.mean(dist < self.inlier_distance))
+        if depth is None or K is None:
+            return inliers
+        world = geo.apply(T, samples)
+        cam = geo.apply(geo.invert(T_base_cam), world)
+        front = cam[:, 2] > 0.05
+        u = np.round(K[0, 0] * cam[front, 0] / cam[front, 2] + K[0, 2]).astype(int)
+        v = np.round(K[1, 1] * cam[front, 1] / cam[front, 2] + K[1, 2]).astype(int)
+        inside = (u >= 0) & (u < depth.shape[1]) & (v >= 0) & (v < depth.shape[0])
+        seen = depth[v[inside], u[inside]]
+        z = cam[front, 2][inside]
+        valid = np.isfinite(seen)
+        see_through = float(np.mean(seen[valid] > z[valid] + 0.02)) if valid.any() else 0.0
+        return inliers - 0.5 * see_through
+
+
+class CategoryPoseEstimator(MeshPoseEstimator):
+    """YODO-like category-level baseline: a category-mean cylinder instead of the instance mesh."""
+
+    name = "category"
+
+    def __init__(self, catalogue: dict[str, ObjectModel], **options: object) -> None:
+        super().__init__(**options)
+        self.means: dict[str, ObjectModel] = {}
+        from delta_bt.world.objects import ObjectSpec
+
+        by_category: dict[str, list[ObjectModel]] = {}
+        for model in catalogue.values():
+            by_category.setdefault(model.spec.category, []).append(model)
+        for category, members in by_category.items():
+            r = float(np.mean([m.footprint_radius for m in members]))
+            h = float(np.mean([m.height for m in members]))
+            spec = ObjectSpec(category, "opaque", (1, 1, 1, 1), ((0, 0), (r, 0), (r, h), (0, h)), (0.0, h))
+            self.means[category] = ObjectModel(f"mean_{category}", spec)
+
+    def estimate(self, model, points, T_base_cam, support_z=None, depth=None, K=None):
+        return super().estimate(self.means[model.spec.category], points, T_base_cam, support_z, depth, K)
+
+
+class PositionOnlyEstimator:
+    """Ablation baseline: the centroid of the points, upright, yaw 0; no orientation estimate."""
+
+    name = "position"
+
+    def estimate(self, model: ObjectModel, points: np.ndarray, T_base_cam: np.ndarray, support_z: float | None = None,
+                 depth: np.ndarray | None = None, K: np.ndarray | None = None) -> PoseEstimate:
+        if len(points) < 30:
+            return PoseEstimate(None, 0.0, f"only {len(points)} depth points on the object (need 30)")
+        base_z = float(np.percentile(points[:, 2], 1)) if support_z is None else support_z
+        c = points.mean(axis=0)
+        return PoseEstimate(geo.transform(t=(c[0], c[1], base_z)), 1.0)
+
+
+class FoundationPoseAdapter:
+    """Adapter for FoundationPose: ``register(rgb, depth, mask, mesh, K) -> T_cam_object`` supplied by
+    the user's FoundationPose wrapper (its weights and CUDA build are not part of delta-bt)."""
+
+    name = "foundationpose"
+
+    def __init__(self, register) -> None:
+        self.register = register
+
+    def estimate_from_frame(self, model: ObjectModel, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray,
+                            K: np.ndarray, T_base_cam: np.ndarray) -> PoseEstimate:
+        T_cam_obj = np.asarray(self.register(rgb, depth, mask, model.mesh, K), dtype=float)
+        if T_cam_obj.shape != (4, 4):
+            return PoseEstimate(None, 0.0, f"FoundationPose returned a {T_cam_obj.shape} array, not a 4x4 pose")
+        return PoseEstimate(T_base_cam @ T_cam_obj, 1.0)
+
+
+def make_pose_estimator(name: str, catalogue: dict[str, ObjectModel] | None = None, **options: object):
+    """``default``/``mesh``, ``category`` or ``position``."""
+    if name in ("default", "mesh"):
+        return MeshPoseEstimator(**options)
+    if name == "category":
+        from delta_bt.world.objects import load_catalogue
+
+        return CategoryPoseEstimator(catalogue if catalogue is not None else load_catalogue(), **options)
+    if name == "position":
+        return PositionOnlyEstimator()
+    raise UnknownNameError("pose estimator", name, ["default", "mesh", "category", "position"])

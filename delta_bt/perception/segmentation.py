@@ -1,0 +1,158 @@
+"""Object segmentation (a registry).
+
+* ``oracle``: SIMULATION ONLY: the renderer's instance masks, by object name.
+* ``classical``: support-plane removal and Euclidean clustering of the point cloud; clusters are
+  matched to requested objects by size (footprint and height) against the mesh database.
+* ``open_vocab``: the adapter for open-vocabulary detection plus SAM-style masks
+  (GroundingDINO/YOLO-World + SAM); it needs their weights and says so when they are absent.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from delta_bt.errors import UnknownNameError
+from delta_bt.perception.cloud import depth_to_points
+from delta_bt.perception.depth import PerceptionError
+from delta_bt.world.interfaces import StereoFrame
+from delta_bt.world.objects import ObjectModel
+
+
+class Segmenter(ABC):
+    """Finds the pixels of a named object in the left image."""
+
+    name = ""
+
+    @abstractmethod
+    def mask(self, frame: StereoFrame, depth: np.ndarray, target: str, model: ObjectModel,
+             truth: object | None = None) -> np.ndarray | None:
+        """Boolean mask (H, W) of ``target``, or None when it is not seen."""
+
+
+class OracleSegmenter(Segmenter):
+    """SIMULATION ONLY: masks straight from the renderer."""
+
+    name = "oracle"
+
+    def __init__(self, object_names: list[str]) -> None:
+        self.names = list(object_names)
+
+    def mask(self, frame, depth, target, model, truth=None):
+        if truth is None:
+            raise PerceptionError("the oracle segmenter needs the simulator's render")
+        if target not in self.names:
+            raise UnknownNameError("object", target, self.names)
+        mask = truth.instance == self.names.index(target)
+        return mask if mask.any() else None
+
+
+class ClassicalSegmenter(Segmenter):
+    """Plane removal and clustering; the cluster whose size best fits the target's mesh wins.
+
+    Args:
+        support_z: height (m) of the support surface in the base frame (points within
+            ``plane_tolerance`` of it, or below, are removed).
+        cluster_gap: largest gap (m) between points of one cluster.
+    """
+
+    name = "classical"
+
+    def __init__(self, support_z: float = 0.0, plane_tolerance: float = 0.006, cluster_gap: float = 0.012,
+                 stride: int = 2) -> None:
+        self.support_z = support_z
+        self.plane_tolerance = plane_tolerance
+        self.cluster_gap = cluster_gap
+        self.stride = stride
+
+    def mask(self, frame, depth, target, model, truth=None):
+        h, w = depth.shape
+        s = self.stride
+        points = depth_to_points(depth, frame.K, frame.T_base_left, stride=s)
+        v, u = np.mgrid[0:h:s, 0:w:s]
+        valid = np.isfinite(depth[::s, ::s]) & (depth[::s, ::s] > 0)
+        pixels = np.column_stack([v[valid], u[valid]])
+        above = points[:, 2] > self.support_z + self.plane_tolerance
+        points, pixels = points[above], pixels[above]
+        if len(points) < 20:
+            return None
+        pairs = cKDTree(points).query_pairs(self.cluster_gap, output_type="ndarray")
+        from scipy.sparse import coo_matrix
+
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points), len(points)))
+        count, labels = connected_components(graph, directed=False)
+        best, best_cost = None, np.inf
+        for label in range(count):
+            members = labels == label
+            if members.sum() < 30:
+                continue
+            cluster = points[members]
+            height = cluster[:, 2].max() - self.support_z
+            width = np.ptp(cluster[:, :2], axis=0).max()
+            cost = abs(height - model.height) / model.height + abs(width - 2 * model.footprint_radius) / (
+                2 * model.footprint_radius)
+            if cost < best_cost:
+                best, best_cost = members, cost
+        if best is None or best_cost > 0.6:
+            return None
+        mask = np.zeros((h, w), dtype=bool)
+        rows, cols = pixels[best][:, 0], pixels[best][:, 1]
+        for dv in range(s):
+            for du in range(s):
+                mask[np.minimum(rows + dv, h - 1), np.minimum(cols + du, w - 1)] = True
+        return mask
+
+
+class OpenVocabularySegmenter(Segmenter):
+    """Open-vocabulary detection prompted by the object's name, then a SAM-style mask from the box.
+
+    Args:
+        detect: ``(rgb, text) -> [(box_xyxy, score), ...]`` (GroundingDINO, YOLO-World, ...).
+        segment: ``(rgb, box_xyxy) -> mask`` (SAM, SAM 2, ...).
+        min_score: detections below this score are ignored.
+    """
+
+    name = "open_vocab"
+
+    def __init__(self, detect: Callable, segment: Callable, min_score: float = 0.3) -> None:
+        self.detect, self.segment, self.min_score = detect, segment, min_score
+
+    @classmethod
+    def from_weights(cls, detector_weights: str | None = None, sam_weights: str | None = None) -> OpenVocabularySegmenter:
+        """Load the detector and SAM from weight files (not shipped with delta-bt)."""
+        missing = [label for label, path in (("detector", detector_weights), ("SAM", sam_weights))
+                   if not path or not Path(path).is_file()]
+        if missing:
+            raise PerceptionError(f"open-vocabulary segmentation needs the {' and '.join(missing)} weights "
+                                  "(segmentation.detector_weights, segmentation.sam_weights): download them from "
+                                  "their projects and give the file paths; offline, use 'classical' or 'oracle'")
+        raise PerceptionError("loading GroundingDINO/SAM weights needs their packages (groundingdino, "
+                              "segment-anything), which delta-bt does not install; wrap your models as the "
+                              "detect and segment callables instead")
+
+    def mask(self, frame, depth, target, model, truth=None):
+        text = target.replace("_", " ")
+        detections = [(box, score) for box, score in self.detect(frame.left, text) if score >= self.min_score]
+        if not detections:
+            return None
+        box, _ = max(detections, key=lambda d: d[1])
+        mask = np.asarray(self.segment(frame.left, box), dtype=bool)
+        if mask.shape != depth.shape:
+            raise PerceptionError(f"the segmenter returned a {mask.shape} mask for a {depth.shape} image")
+        return mask if mask.any() else None
+
+
+SEGMENTERS = {"oracle": OracleSegmenter, "classical": ClassicalSegmenter,
+              "open_vocab": OpenVocabularySegmenter.from_weights}
+
+
+def make_segmenter(name: str, **options: object) -> Segmenter:
+    """The segmenter called ``name``."""
+    if name not in SEGMENTERS:
+        raise UnknownNameError("segmenter", name, list(SEGMENTERS))
+    return SEGMENTERS[name](**options)

@@ -142,7 +142,7 @@ class MeshPoseEstimator:
 
     def _score(self, model: ObjectModel, points: np.ndarray, T: np.ndarray, T_base_cam: np.ndarray,
                depth: np.ndarray | None, K: np.ndarray | None) -> float:
-        samples, normals, tree = self._model(model)
+        samples, _, tree = self._model(model)
         local = geo.apply(geo.invert(T), points)
         dist, _ = tree.query(local)
         inliers = float(np.mean(dist < self.inlier_distance))

@@ -123,7 +123,8 @@ class OpenVocabularySegmenter(Segmenter):
         self.detect, self.segment, self.min_score = detect, segment, min_score
 
     @classmethod
-    def from_weights(cls, detector_weights: str | None = None, sam_weights: str | None = None) -> OpenVocabularySegmenter:
+    def from_weights(cls, detector_weights: str | None = None,
+                     sam_weights: str | None = None) -> OpenVocabularySegmenter:
         """Load the detector and SAM from weight files (not shipped with delta-bt)."""
         missing = [label for label, path in (("detector", detector_weights), ("SAM", sam_weights))
                    if not path or not Path(path).is_file()]

@@ -2,7 +2,8 @@
 
 * ``oracle``: SIMULATION ONLY: the renderer's instance masks, by object name.
 * ``classical``: support-plane removal and Euclidean clustering of the point cloud; clusters are
-  matched to requested objects by size (footprint and height) against the mesh database.
+  matched to requested objects by size (footprint and height) and, for opaque objects, colour
+  (hue of the cluster's pixels) against the mesh database.
 * ``open_vocab``: the adapter for open-vocabulary detection plus SAM-style masks
   (GroundingDINO/YOLO-World + SAM); it needs their weights and says so when they are absent.
 """
@@ -86,6 +87,8 @@ class ClassicalSegmenter(Segmenter):
 
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points), len(points)))
         count, labels = connected_components(graph, directed=False)
+        colours = frame.left[pixels[:, 0], pixels[:, 1]].astype(float) / 255.0
+        wanted = np.asarray(model.spec.color[:3])
         best, best_cost = None, np.inf
         for label in range(count):
             members = labels == label
@@ -96,6 +99,9 @@ class ClassicalSegmenter(Segmenter):
             width = np.ptp(cluster[:, :2], axis=0).max()
             cost = abs(height - model.height) / model.height + abs(width - 2 * model.footprint_radius) / (
                 2 * model.footprint_radius)
+            if not model.transparent:  # glass shows its background: its colour says little
+                shade = colours[members].mean(axis=0)
+                cost += float(np.linalg.norm(shade / max(shade.max(), 1e-6) - wanted / max(wanted.max(), 1e-6)))
             if cost < best_cost:
                 best, best_cost = members, cost
         if best is None or best_cost > 0.6:

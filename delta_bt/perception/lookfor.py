@@ -1,0 +1,74 @@
+"""LookFor: from the current camera view, the named object's pose with a confidence, or why not.
+
+Capture -> depth (the configured estimator) -> segmentation -> points -> 6D pose. The whole
+view's point cloud comes back too, for the collision map (the paper builds it during LookFor,
+when the camera sees the workspace best).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from delta_bt.perception.cloud import depth_to_points
+from delta_bt.perception.depth import DepthEstimator
+from delta_bt.perception.pose import PoseEstimate
+from delta_bt.perception.segmentation import Segmenter
+from delta_bt.world.interfaces import CameraInterface
+from delta_bt.world.objects import ObjectModel
+
+#: Below this confidence a pose is reported as a failure ("low score").
+MIN_CONFIDENCE = 0.5
+#: Fewer mask pixels than this and the object counts as not visible.
+MIN_PIXELS = 50
+
+
+@dataclass(frozen=True)
+class LookForResult:
+    """The object's pose (``T_base_object``) and confidence, or the reason it was not found; the
+    view's point cloud (base frame) and depth either way."""
+
+    name: str
+    pose: np.ndarray | None
+    confidence: float
+    reason: str
+    cloud: np.ndarray
+    depth: np.ndarray
+    mask: np.ndarray | None
+
+    @property
+    def found(self) -> bool:
+        """Whether the pose is usable."""
+        return self.pose is not None
+
+
+def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: DepthEstimator, segmenter: Segmenter,
+             pose_estimator, truth_of=None, support_z: float | None = None,
+             min_confidence: float = MIN_CONFIDENCE) -> LookForResult:
+    """Find ``name`` (mesh ``model``) in the current view.
+
+    Args:
+        truth_of: for simulation-only stages, a callable returning the renderer's ground truth of
+            the last capture (``lambda: sim_camera.last_left``); None on a real robot.
+    """
+    frame = camera.capture()
+    truth = truth_of() if truth_of is not None else None
+    transparent = truth.transparent if truth is not None else None
+    depth_map = depth.estimate(frame, transparent, truth)
+    cloud = depth_to_points(depth_map, frame.K, frame.T_base_left, stride=2)
+    mask = segmenter.mask(frame, depth_map, name, model, truth)
+    if mask is None or mask.sum() < MIN_PIXELS:
+        return LookForResult(name, None, 0.0, f"'{name}' is not visible from here", cloud, depth_map, mask)
+    points = depth_to_points(depth_map, frame.K, frame.T_base_left, mask)
+    estimate: PoseEstimate = pose_estimator.estimate(model, points, frame.T_base_left, support_z=support_z,
+                                                     depth=depth_map, K=frame.K)
+    if not estimate.ok:
+        return LookForResult(name, None, 0.0, estimate.reason, cloud, depth_map, mask)
+    if estimate.confidence < min_confidence:
+        return LookForResult(name, None, estimate.confidence,
+                             f"low score: the best pose of '{name}' explains {estimate.confidence:.0%} of its points "
+                             f"(at least {min_confidence:.0%} needed)", cloud, depth_map, mask)
+    return LookForResult(name, estimate.T_base_object, estimate.confidence, "", cloud, depth_map, mask)
+
+

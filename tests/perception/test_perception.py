@@ -1,0 +1,194 @@
+import numpy as np
+import pytest
+from helpers import SCENES
+
+from delta_bt import geometry as geo
+from delta_bt.eval.bench_motion import look_at
+from delta_bt.motion.ik import ToolIK
+from delta_bt.perception.cloud import depth_to_points
+from delta_bt.perception.depth import LearnedStereo, PerceptionError, make_depth_estimator
+from delta_bt.perception.lookfor import look_for
+from delta_bt.perception.pose import make_pose_estimator
+from delta_bt.perception.segmentation import ClassicalSegmenter, OpenVocabularySegmenter, OracleSegmenter
+from delta_bt.sim.renderer import Render, SensorModel, SimCamera, StereoRenderer, project
+from delta_bt.sim.simulator import KinematicSimulator
+from delta_bt.world.scene import load_scene
+
+
+def view_of(scene_name, name, seed=None, yaw=None):
+    scene = load_scene(SCENES / f"{scene_name}.yaml", seed)
+    sim = KinematicSimulator(scene)
+    target = sim.object(name)
+    if yaw is not None:  # turn the object in place (e.g. a mug's handle into view)
+        target.T_world_object = geo.transform(geo.rot_z(yaw), target.T_world_object[:3, 3])
+        sim.collision.set_object_pose(name, target.T_world_object)
+    lo, hi = target.model.spec.grasp_band
+    point = target.T_world_object[:3, 3] + [0.0, 0.0, (lo + hi) / 2]
+    sim.state.q = ToolIK(sim.robot).solve(look_at(point + [-0.3, 0.0, 0.25], point), sim.joint_positions())
+    camera = SimCamera(sim)
+    return sim, camera, camera.capture(), target
+
+
+@pytest.fixture(scope="module")
+def lab_view():
+    return view_of("chemical_lab", "cylinder")
+
+
+@pytest.fixture(scope="module")
+def mug_view():
+    return view_of("chemical_lab", "mug", yaw=np.pi - 0.6)  # handle towards the camera, to one side
+
+
+def test_rendering_matches_the_scene_at_a_known_point(mug_view):
+    sim, camera, frame, mug = mug_view
+    cam = camera.renderer.camera
+    # The front of the mug's body at mid height, seen from the camera: its depth along the optical axis.
+    centre = mug.T_world_object[:3, 3] + [0.0, 0.0, 0.05]
+    toward = frame.T_base_left[:3, 3] - centre
+    toward[2] = 0.0
+    front = centre + toward / np.linalg.norm(toward) * mug.model.outer_radius_at(0.05)
+    u, v = np.round(project(cam, frame.T_base_left, front[None])[0]).astype(int)
+    expected = geo.apply(geo.invert(frame.T_base_left), front)[2]
+    truth = camera.last_left
+    assert truth.true_depth[v, u] == pytest.approx(expected, abs=0.003)
+    assert list(sim.objects)[truth.instance[v, u]] == "mug" and not truth.transparent[v, u]
+    assert frame.left.shape == (360, 640, 3) and frame.right.shape == (360, 640, 3)
+
+
+def test_raw_depth_on_glass_reads_the_background_or_nothing(lab_view):
+    _, camera, frame, _ = lab_view
+    truth = camera.last_left
+    glass = truth.transparent
+    raw = frame.depth
+    valid = glass & np.isfinite(raw)
+    assert 0.5 < valid.sum() / glass.sum() < 0.9  # dropout 30 %
+    # where it reads something, it is the background, far behind the glass surface
+    assert np.median(np.abs(raw[valid] - truth.background_depth[valid])) < 0.01
+    assert np.median(raw[valid] - truth.true_depth[valid]) > 0.05
+
+
+def test_sensor_noise_grows_with_the_square_of_depth(robot):
+    renderer = StereoRenderer(robot, 64, 36, SensorModel(sigma_at_1m=0.01))
+    rng = np.random.default_rng(0)
+    stds = []
+    for z in (0.5, 1.0):
+        flat = np.full((36, 64), z)
+        render = Render(np.zeros((36, 64, 3), np.uint8), flat, np.zeros((36, 64), int), np.zeros((36, 64), bool), flat)
+        stds.append(np.nanstd(renderer.sensor_depth(render, rng) - z))
+    assert stds[1] / stds[0] == pytest.approx(4.0, rel=0.15)
+    assert stds[1] == pytest.approx(0.01, rel=0.15)
+
+
+def test_depth_estimators_on_glass_and_opaque_surfaces(lab_view):
+    _, camera, frame, _ = lab_view
+    truth = camera.last_left
+    glass = truth.transparent
+    opaque = (truth.instance >= 0) & ~glass
+    errors = {}
+    for name in ("raw", "sgbm", "completion", "sim_learned_stereo"):
+        depth = make_depth_estimator(name).estimate(frame, glass, truth)
+        err = np.abs(depth - truth.true_depth)
+        errors[name] = (np.nanmedian(err[glass]), np.nanmedian(err[opaque]))
+    assert errors["sim_learned_stereo"][0] < 0.005 and errors["sim_learned_stereo"][1] < 0.01
+    assert errors["raw"][0] > 10 * errors["sim_learned_stereo"][0]  # raw depth fails on glass
+    assert errors["raw"][1] < 0.01 and errors["sgbm"][1] < 0.02  # both fine on opaque surfaces
+    assert errors["completion"][0] > 0.02  # filling from the background is far off the glass surface
+    with pytest.raises(PerceptionError, match="needs the simulator's render"):
+        make_depth_estimator("sim_learned_stereo").estimate(frame)
+
+
+def test_learned_stereo_adapter_pre_and_post_processing(lab_view):
+    import torch
+
+    _, _, frame, _ = lab_view
+    seen = {}
+
+    class ConstantDisparity(torch.nn.Module):
+        def forward(self, left, right):
+            seen["shape"] = tuple(left.shape)
+            seen["range"] = (float(left.min()), float(left.max()))
+            return torch.full((1, 1, left.shape[2], left.shape[3]), 16.0)
+
+    depth = LearnedStereo(ConstantDisparity()).estimate(frame)
+    assert seen["shape"] == (1, 3, 384, 640)  # 360 padded up to a multiple of 32
+    assert seen["range"][0] >= 0.0 and seen["range"][1] <= 255.0 and seen["range"][1] > 1.0
+    assert depth.shape == (360, 640)
+    assert np.allclose(depth, frame.K[0, 0] * frame.baseline / 16.0)
+    with pytest.raises(PerceptionError, match="not found"):
+        LearnedStereo("/nonexistent/foundation_stereo.pt")
+
+
+@pytest.mark.parametrize(("scene_name", "name", "seed", "yaw"), [
+    ("chemical_lab", "cylinder", 0, None), ("chemical_lab", "mug", 1, np.pi - 0.6),
+    ("tight_shelf", "juice_bottle", 2, None), ("grocery_stocking", "glass_bottle", 3, None),
+])
+def test_pose_estimation_within_tolerance(scene_name, name, seed, yaw):
+    sim, camera, frame, target = view_of(scene_name, name, seed, yaw)
+    truth = camera.last_left
+    depth = make_depth_estimator("sim_learned_stereo").estimate(frame, truth.transparent, truth)
+    mask = OracleSegmenter(list(sim.objects)).mask(frame, depth, name, target.model, truth)
+    points = depth_to_points(depth, frame.K, frame.T_base_left, mask)
+    estimate = make_pose_estimator("default").estimate(target.model, points, frame.T_base_left, depth=depth, K=frame.K)
+    assert estimate.ok and estimate.confidence > 0.5
+    err_t = np.linalg.norm(estimate.T_base_object[:3, 3] - target.T_world_object[:3, 3])
+    if target.model.rotationally_symmetric:
+        err_r = np.arccos(np.clip(estimate.T_base_object[:3, 2] @ target.T_world_object[:3, 2], -1.0, 1.0))
+    else:
+        err_r = geo.rotation_angle(estimate.T_base_object[:3, :3], target.T_world_object[:3, :3])
+    assert err_t <= 0.005 and np.degrees(err_r) <= 3.0
+
+
+def test_tracking_refines_from_the_previous_pose(lab_view):
+    sim, camera, frame, target = lab_view
+    truth = camera.last_left
+    depth = make_depth_estimator("sim_learned_stereo").estimate(frame, truth.transparent, truth)
+    points = depth_to_points(depth, frame.K, frame.T_base_left, truth.instance == list(sim.objects).index("cylinder"))
+    previous = target.T_world_object @ geo.transform(geo.rot_x(0.03), (0.006, -0.004, 0.003))
+    tracked = make_pose_estimator("default").track(target.model, points, previous, frame.T_base_left)
+    assert np.linalg.norm(tracked.T_base_object[:3, 3] - target.T_world_object[:3, 3]) < 0.002
+
+
+def test_failures_are_reported_not_raised(lab_view):
+    _, _, frame, target = lab_view
+    estimate = make_pose_estimator("default").estimate(target.model, np.zeros((5, 3)), frame.T_base_left)
+    assert not estimate.ok and "only 5 depth points" in estimate.reason
+
+
+def test_look_for_finds_visible_objects_and_explains_the_others(lab_view):
+    sim, camera, _, target = lab_view
+    segmenter = OracleSegmenter(list(sim.objects))
+    depth, pose = make_depth_estimator("sim_learned_stereo"), make_pose_estimator("default")
+    found = look_for(camera, "cylinder", target.model, depth, segmenter, pose, lambda: camera.last_left)
+    assert found.found and np.linalg.norm(found.pose[:3, 3] - target.T_world_object[:3, 3]) < 0.005
+    assert len(found.cloud) > 1000
+    # The red cup is outside this close view's field? Look for something behind the camera instead.
+    sim.state.q = sim.robot.named("retract")
+    missing = look_for(camera, "cylinder", target.model, depth, segmenter, pose, lambda: camera.last_left)
+    assert not missing.found and "not visible" in missing.reason
+    raw = look_for(camera, "cylinder", target.model, make_depth_estimator("raw"), segmenter, pose,
+                   lambda: camera.last_left)
+    assert not raw.found
+
+
+def test_classical_segmentation_finds_the_object(mug_view):
+    sim, camera, frame, mug = mug_view
+    truth = camera.last_left
+    depth = make_depth_estimator("sim_learned_stereo").estimate(frame, truth.transparent, truth)
+    mask = ClassicalSegmenter(support_z=0.0).mask(frame, depth, "mug", mug.model)
+    oracle = truth.instance == list(sim.objects).index("mug")
+    assert mask is not None and (mask & oracle).sum() / (mask | oracle).sum() > 0.5
+
+
+def test_open_vocabulary_adapter(mug_view):
+    _, camera, frame, mug = mug_view
+    oracle = camera.last_left.instance == 4
+    calls = []
+
+    def detect(rgb, text):
+        calls.append(text)
+        return [((0, 0, 10, 10), 0.1), ((100, 100, 200, 200), 0.9)]
+
+    segmenter = OpenVocabularySegmenter(detect, lambda rgb, box: oracle if box[0] == 100 else ~oracle)
+    assert (segmenter.mask(frame, frame.depth, "red_cup", mug.model) == oracle).all() and calls == ["red cup"]
+    with pytest.raises(PerceptionError, match="needs the detector and SAM weights"):
+        OpenVocabularySegmenter.from_weights(None, None)

@@ -170,6 +170,25 @@ def _bench_motion(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_perception(args: argparse.Namespace) -> int:
+    from delta_bt.eval import bench_perception
+
+    result = bench_perception.run(seeds=args.seeds)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"{result['views']} seeded views of the three scenes")
+    for name, row in result["depth"].items():
+        print(f"depth {name:<19} median error: transparent {row['transparent_err_mm_median']} mm, "
+              f"opaque {row['opaque_err_mm_median']} mm")
+    for name, row in result["pose"].items():
+        print(f"pose {name:<9} translation {row['trans_err_mm_median']} mm (p90 {row['trans_err_mm_p90']}), "
+              f"rotation {row['rot_err_deg_median']} deg (p90 {row['rot_err_deg_p90']}), ADD-S "
+              f"{row['add_s_mm_median']} mm, {row['ms_per_estimate_median']} ms per estimate, "
+              f"{row['failures']} not found")
+    return 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from delta_bt.eval import demo
 
@@ -212,6 +231,10 @@ def build_parser() -> argparse.ArgumentParser:
     motion.add_argument("--seed", type=int, default=0)
     motion.add_argument("--json", action="store_true", help="print one JSON object")
     motion.set_defaults(func=_bench_motion)
+    perception = bench_kinds.add_parser("perception", help="depth and 6D pose accuracy over seeded views")
+    perception.add_argument("--seeds", type=int, default=4, help="seeded variations of each scene")
+    perception.add_argument("--json", action="store_true", help="print one JSON object")
+    perception.set_defaults(func=_bench_perception)
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')

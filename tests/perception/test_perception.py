@@ -192,3 +192,17 @@ def test_open_vocabulary_adapter(mug_view):
     assert (segmenter.mask(frame, frame.depth, "red_cup", mug.model) == oracle).all() and calls == ["red cup"]
     with pytest.raises(PerceptionError, match="needs the detector and SAM weights"):
         OpenVocabularySegmenter.from_weights(None, None)
+
+
+def test_bench_perception_json(capsys):
+    import json
+
+    from delta_bt.cli import main
+
+    assert main(["bench", "perception", "--seeds", "1", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert set(result["depth"]) == {"raw", "sgbm", "completion", "sim_learned_stereo"}
+    assert {"trans_err_mm_median", "rot_err_deg_median", "add_s_mm_median", "ms_per_estimate_median"} <= set(
+        result["pose"]["default"])
+    raw, learned = result["depth"]["raw"], result["depth"]["sim_learned_stereo"]
+    assert raw["transparent_err_mm_median"] > 5 * learned["transparent_err_mm_median"]

@@ -59,7 +59,8 @@ def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: Dept
     cloud = depth_to_points(depth_map, frame.K, frame.T_base_left, stride=2)
     mask = segmenter.mask(frame, depth_map, name, model, truth)
     if mask is None or mask.sum() < MIN_PIXELS:
-        return LookForResult(name, None, 0.0, f"'{name}' is not visible from here", cloud, depth_map, mask)
+        why = getattr(segmenter, "last_reason", "") or f"'{name}' is not visible from here"
+        return LookForResult(name, None, 0.0, why, cloud, depth_map, mask)
     points = depth_to_points(depth_map, frame.K, frame.T_base_left, mask)
     estimate: PoseEstimate = pose_estimator.estimate(model, points, frame.T_base_left, support_z=support_z,
                                                      depth=depth_map, K=frame.K)

@@ -3,7 +3,8 @@
 * ``oracle``: SIMULATION ONLY: the renderer's instance masks, by object name.
 * ``classical``: support-plane removal and Euclidean clustering of the point cloud; clusters are
   matched to requested objects by size (footprint and height) and, for opaque objects, colour
-  (hue of the cluster's pixels) against the mesh database.
+  (hue of the cluster's pixels) against the mesh database, preferring clusters near the image
+  centre (LookFor aims the camera at the target); two near-equal fits are reported as ambiguous.
 * ``open_vocab``: the adapter for open-vocabulary detection plus SAM-style masks
   (GroundingDINO/YOLO-World + SAM); it needs their weights and says so when they are absent.
 """
@@ -65,8 +66,11 @@ class ClassicalSegmenter(Segmenter):
     name = "classical"
 
     def __init__(self, support_z: float = 0.0, plane_tolerance: float = 0.006, cluster_gap: float = 0.012,
-                 stride: int = 2) -> None:
+                 stride: int = 2, ambiguity_margin: float = 0.03, centre_weight: float = 0.5) -> None:
         self.support_z = support_z
+        self.ambiguity_margin = ambiguity_margin
+        self.centre_weight = centre_weight
+        self.last_reason = ""
         self.plane_tolerance = plane_tolerance
         self.cluster_gap = cluster_gap
         self.stride = stride
@@ -89,7 +93,7 @@ class ClassicalSegmenter(Segmenter):
         count, labels = connected_components(graph, directed=False)
         colours = frame.left[pixels[:, 0], pixels[:, 1]].astype(float) / 255.0
         wanted = np.asarray(model.spec.color[:3])
-        best, best_cost = None, np.inf
+        best, best_cost, costs = None, np.inf, []
         for label in range(count):
             members = labels == label
             if members.sum() < 30:
@@ -99,12 +103,22 @@ class ClassicalSegmenter(Segmenter):
             width = np.ptp(cluster[:, :2], axis=0).max()
             cost = abs(height - model.height) / model.height + abs(width - 2 * model.footprint_radius) / (
                 2 * model.footprint_radius)
+            # LookFor points the camera at the target: prefer clusters near the image centre.
+            centre = pixels[members].mean(axis=0)
+            cost += self.centre_weight * float(np.hypot(centre[0] - h / 2, centre[1] - w / 2) / np.hypot(h, w))
             if not model.transparent:  # glass shows its background: its colour says little
                 shade = colours[members].mean(axis=0)
                 cost += float(np.linalg.norm(shade / max(shade.max(), 1e-6) - wanted / max(wanted.max(), 1e-6)))
+            costs.append(cost)
             if cost < best_cost:
                 best, best_cost = members, cost
+        self.last_reason = ""
         if best is None or best_cost > 0.6:
+            self.last_reason = f"no cluster of the size of '{target}' in view"
+            return None
+        rivals = sorted(costs)[1:2]
+        if rivals and rivals[0] - best_cost < self.ambiguity_margin:
+            self.last_reason = f"ambiguous: two clusters fit '{target}' about equally well"
             return None
         mask = np.zeros((h, w), dtype=bool)
         rows, cols = pixels[best][:, 0], pixels[best][:, 1]

@@ -177,6 +177,15 @@ def test_classical_segmentation_finds_the_object(mug_view):
     mask = ClassicalSegmenter(support_z=0.0).mask(frame, depth, "mug", mug.model)
     oracle = truth.instance == list(sim.objects).index("mug")
     assert mask is not None and (mask & oracle).sum() / (mask | oracle).sum() > 0.5
+    # Two identical bottles side by side cannot be told apart by size and colour alone: ambiguous.
+    sim2, camera2, frame2, cola = view_of("grocery_stocking", "cola_bottle", None)
+    truth2 = camera2.last_left
+    depth2 = make_depth_estimator("sim_learned_stereo").estimate(frame2, truth2.transparent, truth2)
+    segmenter = ClassicalSegmenter(support_z=0.004, centre_weight=0.0)
+    result = look_for(camera2, "cola_bottle", cola.model, make_depth_estimator("sim_learned_stereo"), segmenter,
+                      make_pose_estimator("default"), lambda: camera2.last_left, support_z=0.004)
+    assert segmenter.mask(frame2, depth2, "cola_bottle", cola.model) is None
+    assert not result.found and result.reason.startswith("ambiguous")
 
 
 def test_open_vocabulary_adapter(mug_view):

@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml Makefile
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/delta-bt demo
+	$(BIN)/delta-bt scripted-task
 
 lint: $(STAMP)
 	$(BIN)/ruff check delta_bt tests

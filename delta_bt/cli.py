@@ -189,10 +189,10 @@ def _bench_perception(args: argparse.Namespace) -> int:
     return 0
 
 
-def _demo(args: argparse.Namespace) -> int:
-    from delta_bt.eval import demo
+def _scripted_task(args: argparse.Namespace) -> int:
+    from delta_bt.eval import scripted_task
 
-    return demo.main(args.seed)
+    return scripted_task.main(args.seed)
 
 
 def _planner_names() -> list[str]:
@@ -257,9 +257,9 @@ def build_parser() -> argparse.ArgumentParser:
     why.add_argument("--json", action="store_true", help="print JSON")
     why.set_defaults(func=_explain)
 
-    demo = commands.add_parser("demo", help="run a hand-scripted chemical-lab task in the simulator")
-    demo.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
-    demo.set_defaults(func=_demo)
+    scripted = commands.add_parser("scripted-task", help="run a hand-scripted chemical-lab task in the simulator")
+    scripted.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
+    scripted.set_defaults(func=_scripted_task)
     return parser
 
 

@@ -54,6 +54,6 @@ def test_bench_sim_prints_measured_figures(capsys, flag):
 
 
 def test_demo_runs_the_whole_scripted_task(capsys):
-    assert main(["demo"]) == 0
+    assert main(["scripted-task"]) == 0
     out = capsys.readouterr().out
     assert "green" in out and out.strip().endswith("SUCCESS")

@@ -1,4 +1,4 @@
-"""``delta-bt demo`` / ``make demo``: a whole chemical-lab task in the simulator, hand-scripted.
+"""``delta-bt scripted-task`` / ``make demo``: a whole chemical-lab task in the simulator, hand-scripted.
 
 Pours the blue and the yellow container into the target cylinder, puts each back, and checks
 that the cylinder holds green liquid with little spilled. Motions are scripted
@@ -28,7 +28,7 @@ def main(seed: int | None = None) -> int:
     robot = ScriptedRobot(sim, ToolIK(sim.robot))
     target = "cylinder"
     wanted = scene.spec.task.parameters.get("color", "green")
-    print(f"delta-bt demo (scripted simulation): '{scene.instruction(color=wanted)}'")
+    print(f"delta-bt scripted-task (scripted simulation): '{scene.instruction(color=wanted)}'")
     started = time.perf_counter()
     for source, side in (("blue_beaker", 1.0), ("yellow_flask", -1.0)):
         obj = sim.object(source)

@@ -210,3 +210,16 @@ def tilt_angle(R_world_body: np.ndarray) -> float:
 def yaw_of(R_world_body: np.ndarray) -> float:
     """Heading (rad) of a body's x axis projected on the world xy plane."""
     return float(np.arctan2(R_world_body[1, 0], R_world_body[0, 0]))
+
+
+def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``T_world_optical`` of a camera at ``eye`` looking at ``target`` (m), in the optical
+    convention (z forward, x right, y down) with the image's x axis horizontal."""
+    eye, target = np.asarray(eye, dtype=float), np.asarray(target, dtype=float)
+    z = target - eye
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    if np.linalg.norm(x) < 1e-9:  # looking straight up or down
+        x = np.array([0.0, -1.0, 0.0])
+    x /= np.linalg.norm(x)
+    return transform(np.column_stack([x, np.cross(z, x), z]), eye)

@@ -30,6 +30,10 @@ from delta_bt import geometry as geo
 from delta_bt.errors import UnknownNameError
 from delta_bt.world.objects import ObjectModel
 
+#: Largest ICP update per iteration (rad, m), about the matched points' centre.
+MAX_ROTATION_STEP = np.radians(10.0)
+MAX_TRANSLATION_STEP = 0.02
+
 
 @dataclass(frozen=True)
 class PoseEstimate:
@@ -130,11 +134,16 @@ class MeshPoseEstimator:
             p, q, nn = points[trim], target[trim], n[trim]
             r = np.einsum("ij,ij->i", p - q, nn)
             w = np.where(np.abs(r) < 0.003, 1.0, 0.003 / np.maximum(np.abs(r), 1e-12))  # Huber
-            A = np.hstack([np.cross(q, nn), nn]) * np.sqrt(w)[:, None]
+            c = q.mean(axis=0)  # rotate about the matched points' centre: well conditioned
+            A = np.hstack([np.cross(q - c, nn), nn]) * np.sqrt(w)[:, None]
             b = -r * np.sqrt(w)
             delta, *_ = np.linalg.lstsq(A, b, rcond=None)
+            # Small steps: a few badly spread points must not throw the pose away.
+            delta[:3] *= min(1.0, MAX_ROTATION_STEP / max(np.linalg.norm(delta[:3]), 1e-12))
+            delta[3:] *= min(1.0, MAX_TRANSLATION_STEP / max(np.linalg.norm(delta[3:]), 1e-12))
             # The observed points move onto the model: the model moves by the inverse.
-            D = geo.transform(geo.rotvec_to_matrix(delta[:3]), delta[3:])
+            R = geo.rotvec_to_matrix(delta[:3])
+            D = geo.transform(R, c - R @ c + delta[3:])
             T = geo.invert(D) @ T
             if np.linalg.norm(delta) < 1e-6:
                 break

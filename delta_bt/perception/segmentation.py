@@ -66,7 +66,9 @@ class ClassicalSegmenter(Segmenter):
     name = "classical"
 
     def __init__(self, support_z: float = 0.0, plane_tolerance: float = 0.006, cluster_gap: float = 0.012,
-                 stride: int = 2, ambiguity_margin: float = 0.03, centre_weight: float = 0.5) -> None:
+                 stride: int = 2, ambiguity_margin: float = 0.03, centre_weight: float = 0.5,
+                 max_cost: float = 0.6) -> None:
+        self.max_cost = max_cost
         self.support_z = support_z
         self.ambiguity_margin = ambiguity_margin
         self.centre_weight = centre_weight
@@ -86,7 +88,10 @@ class ClassicalSegmenter(Segmenter):
         points, pixels = points[above], pixels[above]
         if len(points) < 20:
             return None
-        pairs = cKDTree(points).query_pairs(self.cluster_gap, output_type="ndarray")
+        # Neighbouring samples lie stride * z / fx apart: never ask for a tighter gap than that allows.
+        spacing = s * float(np.median(depth[::s, ::s][valid][above])) / float(frame.K[0, 0])
+        gap = max(self.cluster_gap, 2.5 * spacing)
+        pairs = cKDTree(points).query_pairs(gap, output_type="ndarray")
         from scipy.sparse import coo_matrix
 
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points), len(points)))
@@ -99,7 +104,9 @@ class ClassicalSegmenter(Segmenter):
             if members.sum() < 30:
                 continue
             cluster = points[members]
-            height = cluster[:, 2].max() - self.support_z
+            # extent from the support, or of the cluster itself when it floats (held in a hand)
+            bottom = self.support_z if cluster[:, 2].min() < self.support_z + 0.03 else cluster[:, 2].min()
+            height = cluster[:, 2].max() - bottom
             width = np.ptp(cluster[:, :2], axis=0).max()
             cost = abs(height - model.height) / model.height + abs(width - 2 * model.footprint_radius) / (
                 2 * model.footprint_radius)
@@ -113,7 +120,7 @@ class ClassicalSegmenter(Segmenter):
             if cost < best_cost:
                 best, best_cost = members, cost
         self.last_reason = ""
-        if best is None or best_cost > 0.6:
+        if best is None or best_cost > self.max_cost:
             self.last_reason = f"no cluster of the size of '{target}' in view"
             return None
         rivals = sorted(costs)[1:2]

@@ -2,11 +2,11 @@
 
 The hand is a 21-keypoint skeleton pinching the object between thumb and index, drawn in the
 images as skin-coloured 8 mm cylinders between its joints (so it occludes the object and its
-fingertips have depth, as in a real video). The recording is written in the
-demonstration format of :mod:`delta_bt.world.demonstration`, with the hand keypoints as a
-WiLoR-class detector would give them, and the camera's own depth maps (the simulated sensor
-model of :mod:`delta_bt.sim.renderer`) as a ZED recording carries them: pixel positions with 1.5 px noise, and wrist-relative 3D
-positions with 3 mm noise and an unknown scale (0.85 to 1.15, one per recording).
+fingertips have depth, as in a real video). The recording is written in the demonstration
+format of :mod:`delta_bt.world.demonstration`, with the camera's own depth maps (the simulated
+sensor model of :mod:`delta_bt.sim.renderer`) as a ZED recording carries them, and the hand
+keypoints as a WiLoR-class detector would give them: pixel positions with 1.5 px noise, and
+wrist-relative 3D positions with 3 mm noise and an unknown scale (0.85 to 1.15, one per recording).
 
 Skills (object frame: base centre, z up; the grasp is from the object's -x side at mid band):
 
@@ -18,6 +18,7 @@ Skills (object frame: base centre, z up; the grasp is from the object's -x side 
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -104,7 +105,7 @@ def hand_bones(keypoints: np.ndarray) -> dict[str, Fixture]:
     bones = {}
     for finger, joints in FINGERS.items():
         chain = (WRIST, *joints)
-        for a, b in zip(chain[:-1], chain[1:]):
+        for a, b in itertools.pairwise(chain):
             p, q = keypoints[a], keypoints[b]
             length = float(np.linalg.norm(q - p))
             if length < 1e-4:

@@ -15,6 +15,7 @@ outliers past 2 cm), and the fitted skeleton is the metric hand.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -42,7 +43,7 @@ def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
     out = [keypoints]
     for joints in FINGERS.values():
         chain = (WRIST, *joints)
-        for a, b in zip(chain[:-1], chain[1:]):
+        for a, b in itertools.pairwise(chain):
             s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None]
             out.append(keypoints[a] + s * (keypoints[b] - keypoints[a]))
     return np.vstack(out)
@@ -106,7 +107,7 @@ def _measured(hand: HandObservation, depth: np.ndarray, K: np.ndarray) -> tuple[
     h, w = depth.shape
     measured, used = [], []
     for k, (u, v) in enumerate(hand.uv):
-        iu, iv = int(round(u)), int(round(v))
+        iu, iv = round(u), round(v)
         if not (2 <= iu < w - 2 and 2 <= iv < h - 2):
             continue
         window = depth[iv - 2:iv + 3, iu - 2:iu + 3]

@@ -178,7 +178,7 @@ def test_classical_segmentation_finds_the_object(mug_view):
     oracle = truth.instance == list(sim.objects).index("mug")
     assert mask is not None and (mask & oracle).sum() / (mask | oracle).sum() > 0.5
     # Two identical bottles side by side cannot be told apart by size and colour alone: ambiguous.
-    sim2, camera2, frame2, cola = view_of("grocery_stocking", "cola_bottle", None)
+    _, camera2, frame2, cola = view_of("grocery_stocking", "cola_bottle", None)
     truth2 = camera2.last_left
     depth2 = make_depth_estimator("sim_learned_stereo").estimate(frame2, truth2.transparent, truth2)
     segmenter = ClassicalSegmenter(support_z=0.004, centre_weight=0.0)

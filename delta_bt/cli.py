@@ -189,6 +189,53 @@ def _bench_perception(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress(label: str):
+    def show(done: int, total: int) -> None:
+        print(f"\r{label}: frame {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
+
+    return show
+
+
+def _demo_record(args: argparse.Namespace) -> int:
+    from delta_bt.sim.demo_recorder import record
+
+    path = record(args.skill, args.object, args.out, seed=args.seed, progress=_progress(f"recording {args.skill}"))
+    print(f"wrote a simulated {args.skill} demonstration with a {args.object} to {path}")
+    return 0
+
+
+def _demo_parse(args: argparse.Namespace) -> int:
+    from delta_bt.skills.demo_parse import parse_demonstration
+    from delta_bt.skills.trajectory_db import DEFAULT_DB, TrajectoryDB, entry_from_parse
+
+    parsed = parse_demonstration(args.dir, progress=_progress(f"parsing {args.dir}"))
+    if parsed.skill != args.skill:
+        raise ConfigError(f"the demonstration is of '{parsed.skill}', not '{args.skill}'", source=args.dir,
+                          key="skill")
+    db_path = Path(args.db) if args.db else DEFAULT_DB
+    db = TrajectoryDB.load(db_path) if db_path.is_file() else TrajectoryDB()
+    db.put(entry_from_parse(parsed, str(args.dir)))
+    db.save(db_path)
+    print(f"{parsed.skill}: {len(parsed.object_poses)} frames, {len(parsed.times)} waypoints "
+          f"(every 2 cm or 5 deg, smoothed) in the {parsed.reference} frame; saved to {db_path}")
+    return 0
+
+
+def _bench_demo(args: argparse.Namespace) -> int:
+    from delta_bt.eval import bench_demo
+
+    result = bench_demo.run(seed=args.seed)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"parse time per frame, median: {result['ms_per_frame_median']} ms")
+    for skill, row in result["skills"].items():
+        print(f"{skill}: end-effector trajectory error median {row['pos_err_mm_median']} mm, "
+              f"{row['rot_err_deg_median']} deg; object {row['object_pos_err_mm_median']} mm "
+              f"({row['kept']} of {row['frames']} frames kept)")
+    return 0
+
+
 def _scripted_task(args: argparse.Namespace) -> int:
     from delta_bt.eval import scripted_task
 
@@ -235,6 +282,10 @@ def build_parser() -> argparse.ArgumentParser:
     perception.add_argument("--seeds", type=int, default=4, help="seeded variations of each scene")
     perception.add_argument("--json", action="store_true", help="print one JSON object")
     perception.set_defaults(func=_bench_perception)
+    demo_bench = bench_kinds.add_parser("demo", help="demonstration parsing: time per frame, trajectory errors")
+    demo_bench.add_argument("--seed", type=int, default=1)
+    demo_bench.add_argument("--json", action="store_true", help="print one JSON object")
+    demo_bench.set_defaults(func=_bench_demo)
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')
@@ -256,6 +307,20 @@ def build_parser() -> argparse.ArgumentParser:
     why.add_argument("--seed", type=int, default=None)
     why.add_argument("--json", action="store_true", help="print JSON")
     why.set_defaults(func=_explain)
+
+    demo = commands.add_parser("demo", help="record and parse skill demonstrations").add_subparsers(
+        dest="action", required=True)
+    rec = demo.add_parser("record", help="record a simulated human demonstration")
+    rec.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
+    rec.add_argument("--object", required=True, help="catalogue object, e.g. cola_bottle")
+    rec.add_argument("--out", required=True, help="folder to write")
+    rec.add_argument("--seed", type=int, default=0)
+    rec.set_defaults(func=_demo_record)
+    parse = demo.add_parser("parse", help="parse a demonstration folder into the trajectory database")
+    parse.add_argument("dir", help="demonstration folder")
+    parse.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
+    parse.add_argument("--db", default=None, help="trajectory database file (default: the shipped one)")
+    parse.set_defaults(func=_demo_parse)
 
     scripted = commands.add_parser("scripted-task", help="run a hand-scripted chemical-lab task in the simulator")
     scripted.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")

@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 from delta_bt import geometry as geo
 from delta_bt.perception.cloud import depth_to_points
 from delta_bt.perception.depth import PerceptionError, make_depth_estimator
-from delta_bt.perception.pose import MeshPoseEstimator
+from delta_bt.perception.pose import MeshPoseEstimator, PoseEstimate
 from delta_bt.perception.segmentation import ClassicalSegmenter
 from delta_bt.skills.smoothing import smooth, subsample
 from delta_bt.world.demonstration import Demonstration, HandObservation
@@ -35,6 +35,7 @@ from delta_bt.world.objects import load_catalogue
 
 FINGER_RADIUS = 0.008
 SUPPORT_TOLERANCE = 0.015  # m: points this close to the table plane belong to it (3 sigma of the depth noise)
+MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its pose held)
 HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
 
 
@@ -159,7 +160,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     rng = np.random.default_rng(0)
     K = demo.camera.K
     T_table_cam = demo.T_table_camera
-    object_poses, hand_frames, container_pose = [], [], None
+    object_poses, hand_frames, container_pose, lost = [], [], None, []
     for i in range(len(demo)):
         left, right = demo.images(i)
         frame_cam = StereoFrame(left, right, np.eye(4), K, demo.camera.baseline, meta.timestamps[i], demo.depth(i))
@@ -192,12 +193,18 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
             near = cKDTree(samples).query(cloud, distance_upper_bound=config.gate)[0] < config.gate
             estimate = pose.track(model, cloud[near], object_poses[-1], T_table_cam)
         if not estimate.ok:
-            raise PerceptionError(f"{directory}: frame {i}: {estimate.reason}")
+            if i == 0:
+                raise PerceptionError(f"{directory}: frame 0: {estimate.reason}")
+            lost.append(i)  # the object is hidden (by the hand, or out of view): hold its last pose
+            estimate = PoseEstimate(object_poses[-1], 0.0)
         object_poses.append(estimate.T_base_object)
         hand_frames.append(wrist_frame(keypoints) if keypoints is not None else
                            (hand_frames[-1] if hand_frames else np.full((4, 4), np.nan)))
         if progress is not None:
             progress(i + 1, len(demo))
+    if len(lost) > MAX_LOST_FRACTION * len(demo):
+        raise PerceptionError(f"{directory}: the object was lost in {len(lost)} of {len(demo)} frames "
+                              f"(first: {lost[0]}); at most {MAX_LOST_FRACTION:.0%} may be")
     object_poses, hand_frames = np.array(object_poses), np.array(hand_frames)
     if np.isnan(hand_frames).any():
         raise PerceptionError(f"{directory}: no hand keypoints in the first frames; a hand detector is needed "
@@ -213,7 +220,8 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
                       {"depth": depth_name, "subsample_m": config.subsample_distance,
                        "subsample_deg": round(float(np.degrees(config.subsample_angle)), 6),
                        "smooth_tolerance_m": config.smooth_position,
-                       "smooth_tolerance_deg": round(float(np.degrees(config.smooth_angle)), 6)})
+                       "smooth_tolerance_deg": round(float(np.degrees(config.smooth_angle)), 6),
+                       "lost_frames": lost})
 
 
 def _locate(model, frame: StereoFrame, depth: np.ndarray, pose: MeshPoseEstimator, T_table_cam: np.ndarray,

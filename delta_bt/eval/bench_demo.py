@@ -1,0 +1,49 @@
+"""``delta-bt bench demo``: parse time per frame and trajectory errors against the script.
+
+The three skills are recorded in simulation (seeded) and parsed; the parsed end-effector
+trajectory (after subsampling and smoothing, in the skill's reference frame) is compared with the
+scripted hand's, expressed in the reference frame the parser estimated, at the kept frames; the
+object trajectory likewise with the scripted object poses.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from delta_bt import geometry as geo
+from delta_bt.sim.demo_recorder import record
+from delta_bt.skills.demo_parse import parse_demonstration
+from delta_bt.world.demonstration import SKILLS
+from delta_bt.world.hand import T_HAND_TOOL
+
+
+def run(seed: int = 1, object_type: str = "cola_bottle") -> dict:
+    """Record, parse and compare; returns the JSON-ready figures."""
+    import json
+
+    per_frame, skills = [], {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for skill in SKILLS:
+            folder = record(skill, object_type, Path(tmp) / skill, seed=seed)
+            t0 = time.perf_counter()
+            parsed = parse_demonstration(folder)
+            frames = len(parsed.object_poses)
+            per_frame.append((time.perf_counter() - t0) * 1e3 / frames)
+            truth = json.loads((folder / "truth.json").read_text())
+            true_hands = np.array(truth["hand_frames"])
+            kept = np.searchsorted(np.round(np.arange(frames) / 10.0, 4), np.round(parsed.times, 4))
+            inv = geo.invert(parsed.T_table_ref)
+            true_ee = np.einsum("ij,njk->nik", inv, true_hands[kept] @ T_HAND_TOOL)
+            pos = [np.linalg.norm(a[:3, 3] - b[:3, 3]) * 1e3 for a, b in zip(parsed.T_ref_ee, true_ee)]
+            rot = [np.degrees(geo.rotation_angle(a[:3, :3], b[:3, :3])) for a, b in zip(parsed.T_ref_ee, true_ee)]
+            true_obj = np.array(truth["object_poses"])
+            obj = [np.linalg.norm(a[:3, 3] - b[:3, 3]) * 1e3 for a, b in zip(parsed.object_poses, true_obj)]
+            skills[skill] = {"pos_err_mm_median": round(float(np.median(pos)), 2),
+                             "rot_err_deg_median": round(float(np.median(rot)), 2),
+                             "object_pos_err_mm_median": round(float(np.median(obj)), 2),
+                             "frames": frames, "kept": len(parsed.times)}
+    return {"ms_per_frame_median": round(float(np.median(per_frame)), 1), "skills": skills}

@@ -1,0 +1,149 @@
+import json
+import os
+
+import numpy as np
+import pytest
+
+from delta_bt import geometry as geo
+from delta_bt.errors import ConfigError
+from delta_bt.sim.demo_recorder import record
+from delta_bt.skills.demo_parse import parse_demonstration
+from delta_bt.skills.smoothing import smooth, smooth_series, subsample
+from delta_bt.skills.trajectory_db import DEFAULT_DB, TrajectoryDB, build
+from delta_bt.world.demonstration import Demonstration
+from delta_bt.world.hand import INDEX_TIP, THUMB_TIP, WRIST, skeleton, wrist_frame
+
+
+def test_wrist_frame_on_hand_made_keypoints():
+    k = np.zeros((21, 3))
+    k[WRIST] = (0.0, 0.0, 0.0)
+    k[THUMB_TIP] = (0.03, 0.09, 0.01)
+    k[INDEX_TIP] = (-0.03, 0.09, 0.01)
+    T = wrist_frame(k)
+    R = T[:3, :3]
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+    d_t, d_i = k[THUMB_TIP] / np.linalg.norm(k[THUMB_TIP]), k[INDEX_TIP] / np.linalg.norm(k[INDEX_TIP])
+    z = np.cross(d_t, d_i)
+    np.testing.assert_allclose(R[:, 2], z / np.linalg.norm(z), atol=1e-12)  # z = thumb x index
+    np.testing.assert_allclose(R[:, 1], (d_t + d_i) / np.linalg.norm(d_t + d_i), atol=1e-12)  # y = their mean
+    np.testing.assert_allclose(R[:, 0], np.cross(R[:, 1], R[:, 2]), atol=1e-12)  # x = y x z
+    np.testing.assert_allclose(T[:3, 3], (k[THUMB_TIP] + k[INDEX_TIP]) / 2, atol=1e-12)
+    # The scripted skeleton has exactly the wrist frame it was built from.
+    pose = geo.transform(geo.rotvec_to_matrix([0.4, -1.1, 0.3]), [0.2, -0.1, 0.6])
+    np.testing.assert_allclose(wrist_frame(skeleton(pose, 0.07)), pose, atol=1e-12)
+
+
+def test_subsampling_spacing():
+    s = np.linspace(0.0, 1.0, 200)
+    T = np.array([geo.transform(geo.rot_z(0.6 * si), (0.3 * si, 0.05 * np.sin(6 * si), 0.0)) for si in s])
+    kept = subsample(T)
+    assert kept[0] == 0 and kept[-1] == len(T) - 1
+    for a, b in zip(kept[:-2], kept[1:-1]):
+        d, angle = geo.pose_distance(T[a], T[b])
+        assert d >= 0.02 or angle >= np.radians(5.0)
+        d_before, a_before = geo.pose_distance(T[a], T[b - 1])
+        assert d_before < 0.02 and a_before < np.radians(5.0)  # kept as soon as the threshold is passed
+
+
+def test_smoothing_stays_within_its_bounds_and_reduces_acceleration():
+    rng = np.random.default_rng(0)
+    x = np.linspace(0.0, 0.2, 30) + rng.normal(0.0, 0.002, 30)
+    y = smooth_series(x, 0.003)
+    assert np.all(np.abs(y - x) <= 0.003 + 1e-7) and y[0] == x[0] and y[-1] == x[-1]
+    assert np.abs(np.diff(y, 2)).sum() < 0.5 * np.abs(np.diff(x, 2)).sum()
+    T = np.array([geo.transform(geo.rot_x(0.02 * i + rng.normal(0, 0.005)), (0.01 * i, 0.0, rng.normal(0, 0.002)))
+                  for i in range(20)])
+    S = smooth(T, 0.003, np.radians(1.0))
+    assert np.abs(S[:, :3, 3] - T[:, :3, 3]).max() <= 0.003 + 1e-7
+    assert max(geo.rotation_angle(a[:3, :3], b[:3, :3]) for a, b in zip(S, T)) <= np.radians(1.0) + 1e-6
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demos")
+    return {skill: record(skill, "cola_bottle", out / skill, seed=3) for skill in ("pick", "place", "pour")}
+
+
+@pytest.mark.parametrize("skill", ["pick", "place", "pour"])
+def test_recorded_then_parsed_reproduces_the_script(recorded, skill):
+    parsed = parse_demonstration(recorded[skill])
+    truth = json.loads((recorded[skill] / "truth.json").read_text())
+    true_obj = np.array(truth["object_poses"])
+    pos = [np.linalg.norm(a[:3, 3] - b[:3, 3]) for a, b in zip(parsed.object_poses, true_obj)]
+    axis = [np.arccos(np.clip(a[:3, 2] @ b[:3, 2], -1.0, 1.0)) for a, b in zip(parsed.object_poses, true_obj)]
+    # Object trajectory: median within 3 mm and 1.5 deg (measured here: 0.5 to 2.7 mm, 0.1 to 1.2 deg).
+    assert np.median(pos) <= 0.003 and np.degrees(np.median(axis)) <= 1.5
+    # Hand (wrist) frames from noisy 320 x 180 keypoints: within 25 mm and 6 deg at the median.
+    true_hand = np.array(truth["hand_frames"])
+    hand = [np.linalg.norm(a[:3, 3] - b[:3, 3]) for a, b in zip(parsed.hand_frames, true_hand)]
+    assert np.median(hand) <= 0.025
+    assert parsed.reference == {"pick": "initial object pose", "place": "final object pose",
+                                "pour": "target container pose"}[skill]
+    assert len(parsed.times) >= 5 and np.all(np.diff(parsed.times) > 0)
+
+
+def test_the_default_database_rebuilds_identically():
+    assert build().to_text() == DEFAULT_DB.read_text()
+    db = TrajectoryDB.load()
+    assert set(db.entries) == {"pick", "place", "pour"}
+    assert db.get("pick").T_ref_ee.shape[1:] == (4, 4)
+
+
+def test_an_interrupted_write_leaves_the_old_database(tmp_path, monkeypatch):
+    path = tmp_path / "db.json"
+    db = TrajectoryDB.load()
+    db.save(path)
+    before = path.read_text()
+
+    def killed(*args, **kwargs):
+        raise KeyboardInterrupt  # the process dies between writing and renaming
+
+    monkeypatch.setattr(os, "replace", killed)
+    with pytest.raises(KeyboardInterrupt):
+        TrajectoryDB({"pick": db.get("pick")}).save(path)
+    monkeypatch.undo()
+    assert path.read_text() == before and TrajectoryDB.load(path).entries.keys() == db.entries.keys()
+    assert [p.name for p in tmp_path.iterdir()] == ["db.json"]  # no half-written file left
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda d: d.update(format="other"), "not a trajectory database"),
+    (lambda d: d.update(version=9), "version 9 is not supported"),
+    (lambda d: d["skills"].update(wave=d["skills"]["pick"]), r"key 'skills.wave': unknown skill"),
+    (lambda d: d["skills"]["pick"].pop("times"), r"key 'skills.pick.times': missing key"),
+    (lambda d: d["skills"]["pick"]["T_ref_ee"][0].__setitem__(0, 2.0), r"skills.pick.T_ref_ee': poses must be rigid"),
+    (lambda d: d["skills"]["place"]["times"].pop(), r"key 'skills.place': times, T_ref_ee and T_ref_obj"),
+])
+def test_bad_database_entries_are_named(tmp_path, edit, message):
+    data = json.loads(DEFAULT_DB.read_text())
+    edit(data)
+    path = tmp_path / "db.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ConfigError, match=message):
+        TrajectoryDB.load(path)
+
+
+def test_bad_demonstration_folders(recorded, tmp_path):
+    import shutil
+
+    folder = tmp_path / "pick"
+    shutil.copytree(recorded["pick"], folder)
+    (folder / "left" / "000003.png").unlink()
+    with pytest.raises(ConfigError, match="1 of 26 left images are missing"):
+        Demonstration(folder)
+    shutil.copy(recorded["pick"] / "left" / "000003.png", folder / "left" / "000003.png")
+    (folder / "hand_keypoints.json").write_text('{"order": "MANO", "frames": [1, 2]}')
+    with pytest.raises(ConfigError, match="one entry per timestamp"):
+        Demonstration(folder)
+
+
+def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
+    from delta_bt.cli import main
+
+    out, db = tmp_path / "place", tmp_path / "db.json"
+    assert main(["demo", "record", "--skill", "place", "--object", "juice_bottle", "--out", str(out)]) == 0
+    assert main(["demo", "parse", str(out), "--skill", "place", "--db", str(db)]) == 0
+    loaded = TrajectoryDB.load(db)
+    assert loaded.get("place").object == "juice_bottle" and "frame 24/24" in capsys.readouterr().err
+    assert main(["demo", "parse", str(out), "--skill", "pick", "--db", str(db)]) == 2

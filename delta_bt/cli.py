@@ -236,6 +236,22 @@ def _bench_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _mesh_add(args: argparse.Namespace) -> int:
+    from delta_bt.skills.mesh_db import add_mesh
+
+    path = add_mesh(args.file, args.name, args.category, args.material, args.scale, args.up)
+    print(f"added '{args.name}' ({args.category}, {args.material}) as {path}")
+    return 0
+
+
+def _mesh_list(args: argparse.Namespace) -> int:
+    from delta_bt.skills.mesh_db import list_meshes
+
+    for entry in list_meshes():
+        print(f"{entry.name:<20} {entry.category:<12} {entry.material:<12} {entry.source}")
+    return 0
+
+
 def _scripted_task(args: argparse.Namespace) -> int:
     from delta_bt.eval import scripted_task
 
@@ -321,6 +337,17 @@ def build_parser() -> argparse.ArgumentParser:
     parse.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
     parse.add_argument("--db", default=None, help="trajectory database file (default: the shipped one)")
     parse.set_defaults(func=_demo_parse)
+
+    mesh = commands.add_parser("mesh", help="the mesh database").add_subparsers(dest="action", required=True)
+    add = mesh.add_parser("add", help="canonicalise a mesh file (OBJ/STL/PLY/GLB) and add it")
+    add.add_argument("file")
+    add.add_argument("--name", required=True)
+    add.add_argument("--category", required=True)
+    add.add_argument("--material", default="opaque", choices=["opaque", "transparent"])
+    add.add_argument("--scale", type=float, default=1.0, help="metres per file unit (0.001 for millimetres)")
+    add.add_argument("--up", default="z", choices=["x", "y", "z"], help="the file's up axis")
+    add.set_defaults(func=_mesh_add)
+    mesh.add_parser("list", help="list the meshes").set_defaults(func=_mesh_list)
 
     scripted = commands.add_parser("scripted-task", help="run a hand-scripted chemical-lab task in the simulator")
     scripted.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")

@@ -1,3 +1,4 @@
+import itertools
 import json
 import os
 
@@ -39,7 +40,7 @@ def test_subsampling_spacing():
     T = np.array([geo.transform(geo.rot_z(0.6 * si), (0.3 * si, 0.05 * np.sin(6 * si), 0.0)) for si in s])
     kept = subsample(T)
     assert kept[0] == 0 and kept[-1] == len(T) - 1
-    for a, b in zip(kept[:-2], kept[1:-1]):
+    for a, b in itertools.pairwise(kept[:-1]):
         d, angle = geo.pose_distance(T[a], T[b])
         assert d >= 0.02 or angle >= np.radians(5.0)
         d_before, a_before = geo.pose_distance(T[a], T[b - 1])
@@ -147,3 +148,58 @@ def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
     loaded = TrajectoryDB.load(db)
     assert loaded.get("place").object == "juice_bottle" and "frame 24/24" in capsys.readouterr().err
     assert main(["demo", "parse", str(out), "--skill", "pick", "--db", str(db)]) == 2
+
+
+def test_mesh_database_add_canonicalises_and_lists(tmp_path, monkeypatch, capsys):
+    import trimesh
+
+    from delta_bt.skills import mesh_db
+
+    # A 40 x 20 x 120 mm box in millimetres, lying along y, off-centre.
+    box = trimesh.creation.box((40.0, 120.0, 20.0))
+    box.apply_translation((300.0, -50.0, 70.0))
+    source = tmp_path / "box.stl"
+    box.export(str(source))
+    monkeypatch.setattr(mesh_db, "MESH_DIR", tmp_path / "meshes")
+    out = mesh_db.add_mesh(source, "tall_box", "box", scale=0.001, up="y", directory=tmp_path / "meshes")
+    mesh = trimesh.load(str(out))
+    lo, hi = mesh.bounds
+    np.testing.assert_allclose(lo[2], 0.0, atol=1e-9)
+    np.testing.assert_allclose(hi[2], 0.12, atol=1e-6)  # the file's y (120 mm) is now up, in metres
+    np.testing.assert_allclose((lo[:2] + hi[:2]) / 2, [0.0, 0.0], atol=1e-9)
+    assert hi[0] - lo[0] >= hi[1] - lo[1]  # the footprint's major axis along x
+    names = [e.name for e in mesh_db.list_meshes(tmp_path / "meshes")]
+    assert "tall_box" in names and "beaker" in names
+    with pytest.raises(ConfigError, match="already in the database"):
+        mesh_db.add_mesh(source, "tall_box", "box", directory=tmp_path / "meshes")
+    with pytest.raises(ConfigError, match=r"cannot read the mesh|no triangle mesh"):
+        bad = tmp_path / "bad.obj"
+        bad.write_text("this is not a mesh")
+        mesh_db.add_mesh(bad, "bad", "box", directory=tmp_path / "meshes")
+
+
+def test_hand_detector_adapter_writes_keypoints_the_parser_reads(recorded, tmp_path):
+    import shutil
+
+    from delta_bt.perception.depth import PerceptionError
+    from delta_bt.skills.hand_detector import detect_hands, wilor_from_weights
+
+    folder = tmp_path / "pick"
+    shutil.copytree(recorded["pick"], folder)
+    recorded_hands = Demonstration(folder).hands
+    (folder / "hand_keypoints.json").unlink()
+    calls = []
+
+    def detector(rgb):  # stands in for WiLoR: replays the recorded detections
+        calls.append(rgb.shape)
+        h = recorded_hands[len(calls) - 1]
+        return h.uv, h.xyz, h.score
+
+    detect_hands(folder, detector)
+    assert len(calls) == 26 and calls[0] == (180, 320, 3)
+    again = Demonstration(folder).hands
+    np.testing.assert_allclose(again[5].uv, recorded_hands[5].uv)
+    with pytest.raises(PerceptionError, match="no hand detector"):
+        detect_hands(folder, None)
+    with pytest.raises(PerceptionError, match="WiLoR weights not found"):
+        wilor_from_weights(None)

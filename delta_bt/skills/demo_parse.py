@@ -9,8 +9,9 @@ container's pose), subsampled every 2 cm or 5 degrees, and smoothed.
 Hand scale correction: a hand detector gives pixel keypoints and wrist-relative 3D keypoints of
 unknown scale. Each keypoint's pixel is back-projected with the depth map (median of a 5 x 5
 window, pushed one finger radius further along the ray to the finger's axis); a scale and
-translation then fit the detector's relative skeleton to those points (least squares, rejecting
-outliers past 2 cm), and the fitted skeleton is the metric hand.
+translation then fit the detector's relative skeleton to those points (a median start, then
+least squares over the keypoints within 8 mm of the fit: occluded keypoints read the occluder),
+and the fitted skeleton is the metric hand.
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ from delta_bt.world.objects import load_catalogue
 FINGER_RADIUS = 0.008
 SUPPORT_TOLERANCE = 0.015  # m: points this close to the table plane belong to it (3 sigma of the depth noise)
 MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its pose held)
-HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
+HAND_CLEARANCE = 0.012
+OUTLIER = 0.008  # m: keypoints whose depth disagrees more with the fit are occluded (by fingers, the object)  # m: points this close to the hand's bones belong to the hand
 
 
 def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
@@ -60,6 +62,8 @@ class ParseConfig:
     subsample_angle: float = np.radians(5.0)
     smooth_position: float = 0.003
     smooth_angle: float = np.radians(1.0)
+    denoise_position: float = 0.01
+    denoise_angle: float = np.radians(4.0)
     gate: float = 0.02
 
 
@@ -125,22 +129,26 @@ def _measured(hand: HandObservation, depth: np.ndarray, K: np.ndarray) -> tuple[
 def metric_hand(hand: HandObservation, depth: np.ndarray, K: np.ndarray, T_table_cam: np.ndarray,
                 ) -> np.ndarray | None:
     """21 keypoints (table frame, m) of a detected hand, scaled and placed with the depth map: a
-    scale and translation of the detector's skeleton fitted to the measured keypoints by least
-    squares, refitted twice without the points past 2 cm (fingertips whose pixels see the object)."""
+    scale and translation of the detector's skeleton fitted to the measured keypoints, robustly
+    started and refined by least squares over the keypoints within ``OUTLIER`` of the fit."""
     measured, used = _measured(hand, depth, K)
     if len(used) < 6:
         return None
     relative = hand.xyz[used]
-    keep = np.ones(len(used), dtype=bool)
-    for _ in range(3):
+    # Robust start (keypoints hidden behind the object or other fingers read the occluder's depth):
+    # scale from the median ratio of pairwise distances, translation from the median offset.
+    i, j = np.triu_indices(len(used), 1)
+    ratio = np.linalg.norm(measured[i] - measured[j], axis=1) / np.maximum(
+        np.linalg.norm(relative[i] - relative[j], axis=1), 1e-9)
+    s = float(np.median(ratio))
+    t = np.median(measured - s * relative, axis=0)
+    for _ in range(5):  # then least squares on the consistent keypoints
+        keep = np.linalg.norm(s * relative + t - measured, axis=1) < OUTLIER
+        if keep.sum() < 6:
+            break
         r0, m0 = relative[keep].mean(axis=0), measured[keep].mean(axis=0)
         s = float(np.sum((relative[keep] - r0) * (measured[keep] - m0)) / np.sum((relative[keep] - r0) ** 2))
         t = m0 - s * r0
-        residual = np.linalg.norm(s * relative + t - measured, axis=1)
-        new_keep = residual < max(0.02, float(np.percentile(residual, 50)))
-        if new_keep.sum() < 6:
-            break
-        keep = new_keep
     return geo.apply(T_table_cam, s * hand.xyz + t)
 
 
@@ -209,6 +217,8 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     if np.isnan(hand_frames).any():
         raise PerceptionError(f"{directory}: no hand keypoints in the first frames; a hand detector is needed "
                               "(hand_keypoints.json)")
+    # The detector's keypoints are noisy frame to frame: denoise the dense hand trajectory first.
+    hand_frames = smooth(hand_frames, config.denoise_position, config.denoise_angle)
     T_ref = {"pick": object_poses[0], "place": object_poses[-1], "pour": container_pose}[meta.skill]
     inv = geo.invert(T_ref)
     T_ref_ee = np.einsum("ij,njk->nik", inv, hand_frames @ T_HAND_TOOL)

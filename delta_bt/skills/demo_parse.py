@@ -37,8 +37,8 @@ from delta_bt.world.objects import load_catalogue
 FINGER_RADIUS = 0.008
 SUPPORT_TOLERANCE = 0.015  # m: points this close to the table plane belong to it (3 sigma of the depth noise)
 MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its pose held)
-HAND_CLEARANCE = 0.012
-OUTLIER = 0.008  # m: keypoints whose depth disagrees more with the fit are occluded (by fingers, the object)  # m: points this close to the hand's bones belong to the hand
+HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
+OUTLIER = 0.008  # m: keypoints farther from the fit are occluded (by fingers, the object)
 
 
 def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:

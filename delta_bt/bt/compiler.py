@@ -30,5 +30,9 @@ def action_template(action: GroundAction, domain: Domain, skill: py_trees.behavi
 def compile_plan(plan: tuple[GroundAction, ...], domain: Domain, skills: SkillFactory,
                  retries: int = 3) -> py_trees.composites.Sequence:
     """The tree of a grounded plan."""
-    return py_trees.composites.Sequence("plan", memory=True,
-                                        children=[action_template(a, domain, skills(a), retries) for a in plan])
+    templates = []
+    for action in plan:
+        skill = skills(action)
+        skill.action = action  # the skill subtree's action, for the YAML form
+        templates.append(action_template(action, domain, skill, retries))
+    return py_trees.composites.Sequence("plan", memory=True, children=templates)

@@ -128,9 +128,9 @@ def _atoms(formula: object, where: str) -> tuple[list[Atom], list[Atom]]:
     positive, negative = [], []
     for part in parts:
         if isinstance(part, Not) and isinstance(part.argument, Predicate):
-            negative.append((part.argument.name, *(str(t) for t in part.argument.terms)))
+            negative.append((str(part.argument.name), *(str(t) for t in part.argument.terms)))
         elif isinstance(part, Predicate):
-            positive.append((part.name, *(str(t) for t in part.terms)))
+            positive.append((str(part.name), *(str(t) for t in part.terms)))
         else:
             raise DomainError(f"{where}: only conjunctions of literals are supported (STRIPS), got '{part}'")
     return positive, negative
@@ -155,6 +155,6 @@ def load_domain(path: str | Path = DEFAULT_DOMAIN) -> Domain:
             raise DomainError(f"{where}: negative preconditions are not supported (STRIPS)")
         add, delete = _atoms(action.effect, where)
         params = tuple((str(p), next(iter(p.type_tags), "object")) for p in action.parameters)
-        actions[action.name] = ActionSchema(action.name, params, tuple(pre), tuple(add), tuple(delete))
-    predicates = {p.name: tuple(next(iter(t.type_tags), "object") for t in p.terms) for p in parsed.predicates}
-    return Domain(parsed.name, str(path), tuple(sorted(parsed.types)), predicates, actions, text)
+        actions[str(action.name)] = ActionSchema(str(action.name), params, tuple(pre), tuple(add), tuple(delete))
+    predicates = {str(p.name): tuple(next(iter(t.type_tags), "object") for t in p.terms) for p in parsed.predicates}
+    return Domain(str(parsed.name), str(path), tuple(sorted(parsed.types)), predicates, actions, text)

@@ -1,0 +1,76 @@
+import py_trees
+import pytest
+from helpers import SCENES
+
+from delta_bt.bt import yaml_io
+from delta_bt.bt.behaviours import STATE, Skill
+from delta_bt.bt.compiler import compile_plan
+from delta_bt.planning.problem import problem_from_scene
+from delta_bt.planning.refine import plan_instruction
+from delta_bt.world.scene import load_scene
+
+
+@pytest.fixture(autouse=True)
+def clean_blackboard():
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+def skills(action):
+    return Skill(f"skill {action}", lambda cancelled, attempt: (True, ""))
+
+
+@pytest.fixture(scope="module")
+def compiled(domain):
+    scene = load_scene(SCENES / "chemical_lab.yaml")
+    outcome = plan_instruction(scene.instruction(), scene, domain=domain)
+    return scene, outcome.plan, problem_from_scene(scene).init
+
+
+def test_round_trip_compile_yaml_load_gives_the_same_tree(tmp_path, domain, compiled):
+    scene, plan, init = compiled
+    tree = compile_plan(plan, domain, skills, retries=2)
+    path = tmp_path / "tree.yaml"
+    yaml_io.dump(yaml_io.TreeFile(tree, scene.instruction(), scene.source, None, {"trajectories": "default"},
+                                  {STATE: init}), path)
+    loaded = yaml_io.load(path, domain, skills)
+    assert yaml_io.same_tree(tree, loaded.tree)
+    assert loaded.blackboard[STATE] == init and loaded.instruction == scene.instruction()
+    assert len(list(loaded.tree.iterate())) == len(list(tree.iterate()))
+
+
+BAD = """\
+format: delta-bt tree
+version: 1
+tree:
+  type: sequence
+  name: plan
+  children:
+    - {type: guard, action: [pick, beaker, shelf]}
+    - type: retry
+      attempts: 2
+      child: {type: skill, action: [pick, beaker, shelf]}
+"""
+
+
+@pytest.mark.parametrize(("old", "new", "message"), [
+    ("{type: guard,", "{type: gaurd,", r"tree.yaml:7: key 'tree.children\[0\].type': unknown node type 'gaurd'; "
+                                       r"valid: effects, guard, retry, sequence, skill"),
+    ("[pick, beaker, shelf]}\n    - type", "[grab, beaker, shelf]}\n    - type", r"unknown action 'grab'"),
+    ("attempts: 2", "attempts: two", r"tree.yaml:9: key 'tree.children\[1\].attempts': expected a positive integer"),
+    ("      attempts: 2\n", "", r"key 'tree.children\[1\].attempts': a retry node needs 'attempts'"),
+    ("version: 1", "version: 7", r"version 7 is not supported"),
+    ("name: plan", "name: plan\n  colour: red", r"key 'tree.colour': unknown key for a sequence node"),
+])
+def test_bad_tree_files_name_file_line_and_key(tmp_path, domain, old, new, message):
+    path = tmp_path / "tree.yaml"
+    path.write_text(BAD.replace(old, new, 1))
+    with pytest.raises(yaml_io.TreeError, match=message):
+        yaml_io.load(path, domain, skills)
+
+
+def test_wrong_arity(tmp_path, domain):
+    path = tmp_path / "tree.yaml"
+    path.write_text(BAD.replace("[pick, beaker, shelf]}\n    - type", "[pick, beaker]}\n    - type", 1))
+    with pytest.raises(yaml_io.TreeError, match=r"'pick' takes 2 arguments \(\?o, \?cur-loc\), got 1"):
+        yaml_io.load(path, domain, skills)

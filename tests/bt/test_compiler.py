@@ -122,3 +122,56 @@ def test_terminate_runs_exactly_once_per_run_and_halting_cancels(domain, shelf_p
     assert pick_skill.terminations == 1 and pick_skill._cancel.is_set()
     done = next(n for n in tree.iterate() if isinstance(n, Skill) and n.name.startswith("skill (face"))
     assert done.terminations == 1
+
+
+def test_exhausted_retries_trigger_replanning_from_the_current_state(domain, shelf_plan):
+    from delta_bt.bt.replan import ReplanningExecutive
+    from delta_bt.planning.search import GroundedSearch, Step
+
+    plan, init = shelf_plan
+    log = []
+    fails = {"count": 0}
+
+    def factory(action):
+        def work(cancelled, attempt):
+            log.append((str(action), attempt))
+            if action.name == "place" and fails["count"] < 2:  # the first plan's place fails twice
+                fails["count"] += 1
+                return False, "placement blocked"
+            return True, ""
+        return Skill(f"skill {action}", work)
+
+    seen_states = []
+    objects = {"item": ["beaker", "juice_bottle", "cola_bottle"], "location": ["home", "shelf", "coaster"]}
+
+    def replan(state):
+        seen_states.append(state)
+        result = GroundedSearch(domain, objects).search([Step("place", ("beaker", "coaster"))], state)
+        return (result.plan, "") if result.ok else (None, result.failure.describe(domain))
+
+    build = lambda p: compile_plan(p, domain, factory, retries=2)  # noqa: E731
+    executive = ReplanningExecutive(build(plan), build, replan, max_replans=2)
+    status, _, state = run(executive, init)
+    assert status == Status.SUCCESS and executive.replans == 1
+    # The new plan starts from where the robot is: already holding the beaker, facing the coaster.
+    assert ("holding", "beaker") in seen_states[0] and ("handempty",) not in seen_states[0]
+    assert ("at", "beaker", "coaster") in state
+    assert "placement blocked" in executive.failures[0]
+
+
+def test_replanning_is_bounded(domain, shelf_plan):
+    from delta_bt.bt.replan import ReplanningExecutive
+    from delta_bt.planning.search import GroundedSearch, Step
+
+    plan, init = shelf_plan
+    objects = {"item": ["beaker", "juice_bottle", "cola_bottle"], "location": ["home", "shelf", "coaster"]}
+    skeleton = [Step("pick", ("beaker",)), Step("place", ("beaker", "coaster"))]
+
+    def replan(state):
+        return GroundedSearch(domain, objects).search(skeleton, state).plan, ""
+
+    build = lambda p: compile_plan(p, domain, scripted({"pick": [False] * 20}, []), retries=2)  # noqa: E731
+    executive = ReplanningExecutive(build(plan), build, replan, max_replans=2)
+    status, _, _ = run(executive, init)
+    assert status == Status.FAILURE and executive.replans == 2
+    assert "failed after 2 replan(s)" in executive.feedback_message and "skill (pick" in executive.feedback_message

@@ -109,6 +109,39 @@ def _plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compile(args: argparse.Namespace) -> int:
+    from delta_bt.bt import yaml_io
+    from delta_bt.bt.behaviours import STATE, Skill
+    from delta_bt.bt.compiler import compile_plan
+    from delta_bt.planning.domain import load_domain
+    from delta_bt.planning.problem import problem_from_scene
+    from delta_bt.planning.refine import RefinementError, plan_instruction
+    from delta_bt.world.scene import load_scene
+
+    scene = load_scene(args.scene, args.seed)
+    domain = load_domain()
+    try:
+        outcome = plan_instruction(args.instruction, scene, args.planner, domain=domain,
+                                   config=args.planner_config, replay=args.replay)
+    except RefinementError as exc:
+        print(f"delta-bt: planning failed: {exc}", file=sys.stderr)
+        return 1
+    # Skill leaves are bound to the robot's skills when the tree is run; compiling only names them.
+    tree = compile_plan(outcome.plan, domain, lambda a: Skill(f"skill {a}", lambda c, n: (False, "not bound")),
+                        retries=args.retries)
+    tree_file = yaml_io.TreeFile(tree, args.instruction, str(args.scene), args.seed, {"trajectories": "default"},
+                                 {STATE: problem_from_scene(scene).init})
+    if args.output:
+        yaml_io.dump(tree_file, args.output)
+        print(f"compiled {len(outcome.plan)} actions into {args.output}")
+    else:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            print(yaml_io.dump(tree_file, Path(tmp) / "tree.yaml").read_text(), end="")
+    return 0
+
+
 def _explain(args: argparse.Namespace) -> int:
     from delta_bt.planning.domain import load_domain
     from delta_bt.planning.explain import explain
@@ -316,6 +349,17 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--explain", action="store_true", help="on failure, show the failing action and state")
     plan.add_argument("--json", action="store_true", help="print JSON")
     plan.set_defaults(func=_plan)
+
+    comp = commands.add_parser("compile", help="compile an instruction into a behaviour tree (YAML)")
+    comp.add_argument("instruction")
+    comp.add_argument("--scene", required=True)
+    comp.add_argument("--seed", type=int, default=None)
+    comp.add_argument("--planner", default="rules", choices=sorted(_planner_names()))
+    comp.add_argument("--planner-config", default=None)
+    comp.add_argument("--replay", default=None)
+    comp.add_argument("--retries", type=int, default=3, help="attempts per action (with pose perturbations)")
+    comp.add_argument("-o", "--output", default=None, help="tree file to write (default: print it)")
+    comp.set_defaults(func=_compile)
 
     why = commands.add_parser("explain", help="replay a written plan and show where it breaks")
     why.add_argument("plan", help="a text file with one action per line, e.g. 1. Pick(cola)")

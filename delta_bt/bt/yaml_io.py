@@ -85,7 +85,7 @@ def dump(tree_file: TreeFile, path: str | Path) -> Path:
     data = {"format": FORMAT, "version": VERSION, "instruction": tree_file.instruction, "scene": tree_file.scene,
             "seed": tree_file.seed, "databases": tree_file.databases, "blackboard": blackboard,
             "tree": to_data(tree_file.tree)}
-    return write_text_atomic(path, yaml.safe_dump(data, sort_keys=False, width=120))
+    return write_text_atomic(path, yaml.safe_dump(data, sort_keys=False, width=120, default_flow_style=None))
 
 
 class _Loader:

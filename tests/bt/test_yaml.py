@@ -74,3 +74,18 @@ def test_wrong_arity(tmp_path, domain):
     path.write_text(BAD.replace("[pick, beaker, shelf]}\n    - type", "[pick, beaker]}\n    - type", 1))
     with pytest.raises(yaml_io.TreeError, match=r"'pick' takes 2 arguments \(\?o, \?cur-loc\), got 1"):
         yaml_io.load(path, domain, skills)
+
+
+@pytest.mark.parametrize("task", ["tight_shelf", "chemical_lab", "grocery_stocking"])
+def test_shipped_trees_load_and_match_a_fresh_compile(tmp_path, domain, task):
+    from pathlib import Path
+
+    from delta_bt.cli import main
+
+    shipped = Path(__file__).resolve().parents[2] / "trees" / f"{task}.yaml"
+    loaded = yaml_io.load(shipped, domain, skills)
+    scene = load_scene(SCENES / f"{task}.yaml")
+    out = tmp_path / "tree.yaml"
+    assert main(["compile", scene.instruction(), "--scene", str(SCENES / f"{task}.yaml"), "-o", str(out)]) == 0
+    assert yaml_io.same_tree(loaded.tree, yaml_io.load(out, domain, skills).tree)
+    assert loaded.blackboard[STATE] == problem_from_scene(scene).init

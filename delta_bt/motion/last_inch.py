@@ -21,11 +21,15 @@ from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.timing import simplify_path, time_parameterize
 from delta_bt.motion.tracking import Tracker, TrackingConfig, TrackingResult
 from delta_bt.motion.validate import validate
-from delta_bt.skills.retarget import retarget
+from delta_bt.skills.retarget import facing_yaw, retarget
 from delta_bt.types import JointTrajectory
 from delta_bt.world.collision_map import CollisionMap
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
+
+#: Joint-space tolerance (rad) when thinning the tracked path before timing it: 0.5 mrad keeps the
+#: timed motion within about 0.5 mm of the tracked one (clearances in a tight shelf are a few mm).
+FOLLOW_SIMPLIFY = 0.0005
 
 
 @dataclass(frozen=True)
@@ -119,11 +123,14 @@ class LastInchPlanner:
         attempts: list[Attempt] = []
         seconds = 0.0
         T_current = self.robot.tool_pose(q_current)
+        symmetric = self.target is not None and self.target.rotationally_symmetric
+        # A symmetric object's yaw is free: face the demonstration towards the robot first, so
+        # that the yaw perturbations below turn the grasp about the object's axis from there.
+        T_base = facing_yaw(T_base_obj, T_obj_ee, T_current) if symmetric else T_base_obj
         for offset in self.schedule.offsets():
             dx, dy, dz, dyaw = offset
-            T_obj = T_base_obj @ geo.transform(geo.rot_z(dyaw), (dx, dy, dz))
-            symmetric = self.target is not None and self.target.rotationally_symmetric
-            waypoints = retarget(T_obj, T_obj_ee, T_current, symmetric=symmetric)
+            T_obj = T_base @ geo.transform(geo.rot_z(dyaw), (dx, dy, dz))
+            waypoints = retarget(T_obj, T_obj_ee, T_current)
             try:
                 q_start = self.ik.solve(waypoints[0], q_current)
             except IKError as exc:
@@ -143,7 +150,7 @@ class LastInchPlanner:
             if not tracked.ok:
                 attempts.append(Attempt(offset, "tracking", tracked.reason))
                 continue
-            follow = time_parameterize(simplify_path(np.vstack([q_start, tracked.positions])),
+            follow = time_parameterize(simplify_path(np.vstack([q_start, tracked.positions]), FOLLOW_SIMPLIFY),
                                        self.robot.velocity_limits, velocity_fraction=0.5)
             follow_checker = MotionChecker(self.robot, self._follow_map, self.width, self.held,
                                            target=(self.target, T_base_obj) if self.target else None)

@@ -1,7 +1,7 @@
 """Last-inch tracking: follow an aligned Cartesian trajectory with placo's QP inverse kinematics.
 
 The QP has the tool pose task, joint position and velocity limits, and collision avoidance of
-the robot's links against themselves and against the collision-map boxes near the trajectory
+the robot's links against themselves and against the collision-map boxes and fixtures near the trajectory
 (added to the robot model as fixed links, so placo's collision constraint keeps them apart at
 ``margin``). Accuracy adapts to the distance to the final waypoint (the schedule):
 
@@ -10,7 +10,7 @@ the robot's links against themselves and against the collision-map boxes near th
 far from the target a waypoint counts as reached within the loose tolerance (10 mm, 5 deg), so
 collision avoidance and joint limits dominate; within ``tighten_distance`` (12 cm, about the
 reach of the open fingers around an object) the tolerance
-shrinks linearly to the tight one (1 mm, 0.5 deg) at the target, where the task weight is also
+shrinks linearly to the tight one (2 mm, 0.5 deg) at the target, where the task weight is also
 raised. Each waypoint reports its tracking error.
 """
 
@@ -39,12 +39,12 @@ class TrackingConfig:
     dt: float = 0.02
     loose_position: float = 0.01
     loose_orientation: float = np.radians(5.0)
-    tight_position: float = 0.001
+    tight_position: float = 0.002
     tight_orientation: float = np.radians(0.5)
     tighten_distance: float = 0.12
     iterations_per_waypoint: int = 40
     final_iterations: int = 400
-    margin: float = 0.005
+    margin: float = 0.003
     trigger: float = 0.05
     obstacle_radius: float = 0.35
 
@@ -67,20 +67,22 @@ def tolerance(distance: float, config: TrackingConfig) -> tuple[float, float]:
             config.tight_orientation + (config.loose_orientation - config.tight_orientation) * k)
 
 
-def _urdf_with_obstacles(robot: Robot, boxes: list) -> tuple[str, list[tuple[str, str]]]:
+def _urdf_with_obstacles(robot: Robot, boxes: list[tuple[tuple, np.ndarray]]) -> tuple[str, list[tuple[str, str]]]:
+    """The robot's URDF with each obstacle box (size, ``T_base_box``) as a fixed link."""
     tree = ET.parse(robot.urdf_path)
     root = tree.getroot()
     names = []
-    for i, box in enumerate(boxes):
+    for i, (size, T) in enumerate(boxes):
         name = f"obstacle_{i}"
         link = ET.SubElement(root, "link", name=name)
         collision = ET.SubElement(link, "collision")
         ET.SubElement(collision, "origin", xyz="0 0 0", rpy="0 0 0")
-        ET.SubElement(ET.SubElement(collision, "geometry"), "box", size=" ".join(f"{v:.6f}" for v in box.size))
+        ET.SubElement(ET.SubElement(collision, "geometry"), "box", size=" ".join(f"{v:.6f}" for v in size))
         joint = ET.SubElement(root, "joint", name=f"{name}_fixed", type="fixed")
         ET.SubElement(joint, "parent", link=robot.config.base_frame)
         ET.SubElement(joint, "child", link=name)
-        ET.SubElement(joint, "origin", xyz=" ".join(f"{v:.6f}" for v in box.center), rpy="0 0 0")
+        ET.SubElement(joint, "origin", xyz=" ".join(f"{v:.6f}" for v in T[:3, 3]),
+                      rpy=" ".join(f"{v:.6f}" for v in geo.matrix_to_rpy(T[:3, :3])))
         names.append(name)
     moving = sorted({s.link for s in robot.model.shapes} - {robot.config.base_frame, "shoulder_link"})
     pairs = [tuple(p) for p in robot.config.collision_pairs] + [(link, n) for n in names for link in moving]
@@ -121,8 +123,14 @@ class Tracker:
         boxes = []
         if self.cmap is not None:
             pts = T_waypoints[:, :3, 3]
-            boxes = [b for b in self.cmap.boxes
-                     if np.min(np.linalg.norm(pts - np.asarray(b.center), axis=1)) < self.config.obstacle_radius]
+            candidates = [(b.size, geo.transform(t=b.center)) for b in self.cmap.boxes]
+            # the known fixtures too (cylinders as their bounding boxes)
+            candidates += [(f.dims if f.kind == "box" else (2 * f.dims[0], 2 * f.dims[0], f.dims[1]), f.T_world_fixture)
+                           for f in self.cmap.fixtures]
+            for size, T in candidates:
+                reach = self.config.obstacle_radius + float(np.linalg.norm(size)) / 2
+                if np.min(np.linalg.norm(pts - T[:3, 3], axis=1)) < reach:
+                    boxes.append((size, T))
         text, pairs = _urdf_with_obstacles(self.robot, boxes)
         with tempfile.TemporaryDirectory() as tmp:
             urdf, pairs_file = Path(tmp) / "robot.urdf", Path(tmp) / "pairs.json"

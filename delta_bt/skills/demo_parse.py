@@ -4,7 +4,8 @@ Per frame: stereo depth (the configured estimator) -> the object's points (class
 in the first frame, then the points near the tracked model) -> object pose tracking -> hand
 keypoints made metric with the stereo depth -> the paper's wrist frame. Then: trajectories in the
 action's reference frame (pick: the initial object pose; place: the final one; pour: the target
-container's pose), subsampled every 2 cm or 5 degrees, and smoothed.
+container's pose), ending where the skill does (a pick at the grasp, a place at the release),
+subsampled every 2 cm or 5 degrees, and smoothed.
 
 Hand scale correction: a hand detector gives pixel keypoints and wrist-relative 3D keypoints of
 unknown scale. Each keypoint's pixel is back-projected with the depth map (median of a 5 x 5
@@ -223,7 +224,8 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     inv = geo.invert(T_ref)
     T_ref_ee = np.einsum("ij,njk->nik", inv, hand_frames @ T_HAND_TOOL)
     T_ref_obj = np.einsum("ij,njk->nik", inv, object_poses)
-    kept = subsample(T_ref_ee, config.subsample_distance, config.subsample_angle)
+    end = skill_end(meta.skill, object_poses)
+    kept = subsample(T_ref_ee[:end + 1], config.subsample_distance, config.subsample_angle)
     return ParsedDemo(meta.skill, meta.object, REFERENCES[meta.skill], np.array(meta.timestamps)[kept],
                       T_ref_obj[kept], smooth(T_ref_ee[kept], config.smooth_position, config.smooth_angle),
                       object_poses, hand_frames, T_ref,
@@ -231,7 +233,21 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
                        "subsample_deg": round(float(np.degrees(config.subsample_angle)), 6),
                        "smooth_tolerance_m": config.smooth_position,
                        "smooth_tolerance_deg": round(float(np.degrees(config.smooth_angle)), 6),
-                       "lost_frames": lost})
+                       "lost_frames": lost, "reference_object": meta.target_object or meta.object})
+
+
+def skill_end(skill: str, object_poses: np.ndarray, moved: float = 0.005) -> int:
+    """The frame a skill's trajectory ends at: a pick at the grasp (the last frame before the object
+    starts to move), a place at the release (the first frame the object reaches its final pose),
+    a pour at the end of the recording."""
+    start, final = object_poses[0, :3, 3], object_poses[-1, :3, 3]
+    if skill == "pick":
+        moving = np.flatnonzero(np.linalg.norm(object_poses[:, :3, 3] - start, axis=1) > moved)
+        return int(moving[0]) - 1 if len(moving) and moving[0] > 0 else len(object_poses) - 1
+    if skill == "place":
+        arrived = np.flatnonzero(np.linalg.norm(object_poses[:, :3, 3] - final, axis=1) <= moved)
+        return int(arrived[0]) if len(arrived) else len(object_poses) - 1
+    return len(object_poses) - 1
 
 
 def _locate(model, frame: StereoFrame, depth: np.ndarray, pose: MeshPoseEstimator, T_table_cam: np.ndarray,

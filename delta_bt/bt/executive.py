@@ -1,0 +1,101 @@
+"""Running a tree file on the simulated robot: bind the skills, tick, replan on failure."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import py_trees
+from py_trees.common import Access, Status
+
+from delta_bt import config
+from delta_bt.bt import yaml_io
+from delta_bt.bt.behaviours import STATE, Skill, check_keys
+from delta_bt.bt.compiler import compile_plan
+from delta_bt.bt.replan import ReplanningExecutive
+from delta_bt.bt.robot_skills import RobotSkills
+from delta_bt.errors import ConfigError, PlanningError
+from delta_bt.planning.domain import load_domain
+from delta_bt.planning.problem import problem_from_scene
+from delta_bt.planning.refine import plan_instruction
+from delta_bt.sim.renderer import SimCamera
+from delta_bt.sim.simulator import KinematicSimulator
+from delta_bt.world.robot_state import RobotState
+from delta_bt.world.scene import load_scene
+
+TICK_PERIOD = 0.01  # s
+
+
+@dataclass
+class RunResult:
+    """What a run did: the final tree status, the failing node and reason, the simulator."""
+
+    status: Status
+    failure: str
+    seconds: float
+    sim: KinematicSimulator
+    skills: RobotSkills
+    ticks: int = 0
+    replans: int = 0
+    events: list = field(default_factory=list)
+
+
+def _robot_state(atoms: frozenset) -> RobotState:
+    facing = next((a[1] for a in atoms if a[0] == "facing"), "home")
+    held = next((a[1] for a in atoms if a[0] == "holding"), None)
+    picked = next((a[2] for a in atoms if a[0] == "picked-from" and a[1] == held), None)
+    return RobotState(facing=facing, held=held, picked_from=picked, arm_ready=("arm-ready",) in atoms)
+
+
+def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None) -> RunResult:
+    """Run the tree file at ``path`` in a simulation of its scene (variation ``seed``)."""
+    header = config.read_yaml(path).data
+    if not isinstance(header, dict) or "scene" not in header:
+        raise ConfigError("a tree file names its scene", source=str(path), key="scene")
+    scene = load_scene(header["scene"], seed if seed is not None else header.get("seed"))
+    domain = load_domain()
+    sim = KinematicSimulator(scene)
+    skills = RobotSkills(sim, SimCamera(sim, seed=seed or 0), scene, {n: o.model for n, o in scene.objects.items()})
+
+    def factory(action):
+        return Skill(f"skill {action}", skills.work(action))
+
+    tree_file = yaml_io.load(path, domain, factory)
+    init = problem_from_scene(scene).init  # the state of this variation of the scene
+    instruction = tree_file.instruction
+
+    def replan(state):
+        try:
+            outcome = plan_instruction(instruction, scene, state=_robot_state(state), domain=domain)
+        except PlanningError as exc:
+            return None, str(exc)
+        return outcome.plan, ""
+
+    def build(plan):
+        return compile_plan(plan, domain, factory)
+
+    executive = ReplanningExecutive(tree_file.tree, build, replan)
+    board = py_trees.blackboard.Client(name="executive-init")
+    board.register_key(STATE, access=Access.WRITE)
+    board.set(STATE, init)
+    problems = check_keys(executive, {STATE})
+    if problems:
+        raise ConfigError("; ".join(problems), source=str(path), key="tree")
+    executive.setup_with_descendants()
+    started, ticks = time.perf_counter(), 0
+    try:
+        while time.perf_counter() - started < max_seconds:
+            executive.tick_once()
+            ticks += 1
+            if progress is not None:
+                progress(executive)
+            if executive.status != Status.RUNNING:
+                break
+            time.sleep(TICK_PERIOD)
+    except KeyboardInterrupt:
+        executive.stop(Status.INVALID)
+        raise
+    failure = "" if executive.status == Status.SUCCESS else (executive.feedback_message or "timed out")
+    return RunResult(executive.status, failure, time.perf_counter() - started, sim, skills, ticks, executive.replans,
+                     sim.events)

@@ -1,0 +1,339 @@
+"""The robot's skills behind the tree's ``skill`` leaves: perception, retargeting and motion.
+
+One :class:`RobotSkills` holds what the robot knows (the environment's fixtures and locations,
+the saved object poses, the point cloud seen so far, what it holds) and turns each ground action
+into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
+
+* ``face(l)``: move the camera to a view of ``l`` (OMPL, validated);
+* ``lookforat(l)``: add the view's point cloud to the collision map;
+* ``lookfor(o)``: LookFor (depth -> segmentation -> 6D pose); saves the pose, adds the cloud;
+* ``pick(o)``: the pick demonstration retargeted to the estimated pose (last-inch planner), grasp, lift;
+* ``place(o, l)`` / ``placeback(o)`` / ``placeinfront(o, r)``: the place demonstration's object
+  motion retargeted to the target pose with the robot's actual grasp, release, retreat;
+* ``pour(s, d)``: the pour demonstration's object motion relative to the container;
+* ``initpose()``: back to the home configuration.
+
+Every trajectory is validated before it is sent to the robot (:mod:`delta_bt.motion.validate`).
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from delta_bt import geometry as geo
+from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
+from delta_bt.motion.ik import IKError, ToolIK
+from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
+from delta_bt.motion.paths import tool_line
+from delta_bt.motion.timing import time_parameterize
+from delta_bt.motion.validate import validate
+from delta_bt.perception.depth import make_depth_estimator
+from delta_bt.perception.lookfor import look_for
+from delta_bt.perception.pose import make_pose_estimator
+from delta_bt.perception.segmentation import OracleSegmenter
+from delta_bt.skills.trajectory_db import TrajectoryDB
+from delta_bt.types import GroundAction
+from delta_bt.world.collision_map import build_map, remove_cylinder
+from delta_bt.world.objects import ObjectModel, load_catalogue
+from delta_bt.world.robot_config import Robot
+from delta_bt.world.robot_state import HOME
+from delta_bt.world.scene import Scene
+
+#: Views: the camera looks at a location from this far back (m, horizontally towards the robot) and up.
+VIEW_BACK, VIEW_UP = 0.3, 0.3
+#: Opening beyond the object's diameter when approaching a grasp (m): 6 mm each side, about twice the
+#: pose and tracking error.
+GRASP_CLEARANCE = 0.012
+#: Points within this distance (m) of the tool or the wrist are the robot's own gripper.
+SELF_RADIUS = 0.09
+#: Cloud points within this distance (m) of a known fixture belong to it (3 sigma of the depth noise).
+FIXTURE_TOLERANCE = 0.012
+
+
+@dataclass
+class Memory:
+    """What the robot has seen: saved object poses, the accumulated point cloud, its grasp."""
+
+    poses: dict[str, np.ndarray] = field(default_factory=dict)
+    cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    held: str | None = None
+    T_tool_held: np.ndarray | None = None
+    picked_from: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class RobotSkills:
+    """Skills on a robot and camera (here the simulator's), for a scene's environment.
+
+    Args:
+        sim: the robot and camera (a :class:`delta_bt.sim.simulator.KinematicSimulator`).
+        camera: its camera (a :class:`delta_bt.sim.renderer.SimCamera`; its ground truth feeds the
+            simulation-only perception stages of the default simulated stack).
+        scene: the environment (fixtures and locations are known; object poses are not used).
+        models: object name -> mesh model (from the mesh database, by mesh selection).
+    """
+
+    def __init__(self, sim, camera, scene: Scene, models: dict[str, ObjectModel], db: TrajectoryDB | None = None,
+                 depth: str = "sim_learned_stereo", pose: str = "default") -> None:
+        self.sim, self.camera, self.scene, self.models = sim, camera, scene, models
+        self.robot: Robot = sim.robot
+        self.ik = ToolIK(self.robot)
+        self.db = db if db is not None else TrajectoryDB.load()
+        self.depth = make_depth_estimator(depth)
+        self.pose = make_pose_estimator(pose)
+        self.segmenter = OracleSegmenter(list(sim.objects))
+        self.memory = Memory()
+        self.lock = threading.Lock()
+        self.log: list[str] = []
+
+    # -- helpers -------------------------------------------------------------------------------
+    def _map(self, without: str | None = None):
+        cloud = self._unknown(self.memory.cloud)
+        if without is not None and without in self.memory.poses:
+            model = self.models[without]
+            T = self.memory.poses[without]
+            cloud = remove_cylinder(cloud, T[:2, 3], model.footprint_radius + 0.015,
+                                    (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02))
+        return build_map(cloud, 0.02, tuple(self.scene.fixtures.values()))
+
+    def _unknown(self, cloud: np.ndarray) -> np.ndarray:
+        """The points not on a known fixture (those are in the map exactly, as primitives)."""
+        keep = np.ones(len(cloud), dtype=bool)
+        for f in self.scene.fixtures.values():
+            local = geo.apply(geo.invert(f.T_world_fixture), cloud)
+            if f.kind == "box":
+                outside = np.maximum(np.abs(local) - np.asarray(f.dims) / 2, 0.0)
+                distance = np.linalg.norm(outside, axis=1)
+            else:
+                radial = np.maximum(np.hypot(local[:, 0], local[:, 1]) - f.dims[0], 0.0)
+                distance = np.hypot(radial, np.maximum(np.abs(local[:, 2]) - f.dims[1] / 2, 0.0))
+            keep &= distance > FIXTURE_TOLERANCE
+        return cloud[keep]
+
+    def _held(self):
+        if self.memory.held is None:
+            return None
+        return (self.models[self.memory.held], self.memory.T_tool_held)
+
+    def _run(self, trajectory, checker, what: str) -> tuple[bool, str]:
+        problems = validate(trajectory, checker, self.sim.joint_positions())
+        if problems:
+            return False, f"{what}: not executed, invalid: {problems[0].detail}"
+        result = self.sim.execute(trajectory)
+        return (True, "") if result.completed else (False, f"{what}: {result.reason}")
+
+    def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None) -> tuple[bool, str]:
+        q = self.sim.joint_positions()
+        try:
+            goal = self.ik.solve(T_tool, q)
+        except IKError as exc:
+            return False, f"{what}: {exc}"
+        checker = MotionChecker(self.robot, self._map(without), self.sim.gripper_width(), self._held())
+        path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0))
+        if not path.ok:
+            return False, f"{what}: {path.reason}"
+        return self._run(time_parameterize(path.path, self.robot.velocity_limits), checker, what)
+
+    def _view_pose(self, location: str) -> np.ndarray:
+        loc = self.scene.locations[location]
+        target = np.array([loc.center[0], loc.center[1], loc.surface_z + 0.08])
+        toward = target[:2] / max(np.linalg.norm(target[:2]), 1e-9)
+        eye = target - np.array([*toward * VIEW_BACK, -VIEW_UP])
+        R = geo.look_at(eye, target)[:3, :3]
+        # camera's optical frame -> tool frame (the camera looks along the tool's z)
+        T_tool_cam = geo.invert(self.robot.tool_pose(np.zeros(self.robot.dof))) @ self.robot.link_poses(
+            np.zeros(self.robot.dof))[self.robot.camera.left_frame]
+        return geo.transform(R, eye) @ geo.invert(T_tool_cam)
+
+    def _not_self(self, cloud: np.ndarray) -> np.ndarray:
+        """The view's points without the robot's own gripper and the object it holds (the wrist
+        camera sees both)."""
+        T_tool = self.sim.tool_pose()
+        keep = np.linalg.norm(cloud - T_tool[:3, 3], axis=1) > SELF_RADIUS
+        keep &= np.linalg.norm(cloud - (T_tool @ [0.0, 0.0, -0.1, 1.0])[:3], axis=1) > SELF_RADIUS
+        if self.memory.held is not None:
+            model = self.models[self.memory.held]
+            local = geo.apply(geo.invert(T_tool @ self.memory.T_tool_held), cloud)
+            inside = (np.hypot(local[:, 0], local[:, 1]) < model.footprint_radius + 0.02) & (
+                local[:, 2] > -0.02) & (local[:, 2] < model.height + 0.02)
+            keep &= ~inside
+        return cloud[keep]
+
+    def _add_view(self, cloud: np.ndarray) -> None:
+        self.memory.cloud = np.vstack([self.memory.cloud, self._not_self(cloud)])
+
+    def _look(self):
+        frame = self.camera.capture()
+        truth = self.camera.last_left
+        depth = self.depth.estimate(frame, truth.transparent, truth)
+        from delta_bt.perception.cloud import depth_to_points
+
+        self._add_view(depth_to_points(depth, frame.K, frame.T_base_left, stride=2))
+
+    # -- skills --------------------------------------------------------------------------------
+    def work(self, action: GroundAction):
+        """The work function of ``action``'s skill leaf."""
+        def run(cancelled: threading.Event, attempt: int) -> tuple[bool, str]:
+            with self.lock:
+                ok, reason = getattr(self, f"_{action.name}")(action, attempt)
+            self.log.append(f"{action}: {'ok' if ok else reason}")
+            return ok, reason
+        return run
+
+    def _face(self, action, attempt):
+        location = action.args[0]
+        if location == HOME:
+            return self._initpose(action, attempt)
+        return self._move_to(self._view_pose(location), f"face {location}")
+
+    def _initpose(self, action, attempt):
+        checker = MotionChecker(self.robot, self._map(), self.sim.gripper_width(), self._held())
+        path = plan_joint_path(checker, self.sim.joint_positions(), self.robot.named("home"),
+                               GlobalPlannerConfig(time_budget_s=2.0))
+        if not path.ok:
+            return False, f"initpose: {path.reason}"
+        return self._run(time_parameterize(path.path, self.robot.velocity_limits), checker, "initpose")
+
+    def _view(self, location: str) -> tuple[bool, str]:
+        """Bring the camera back to its view of ``location`` if manipulation moved it away
+        (eye in hand: the planner's ``facing`` holds, the camera's pose may not)."""
+        T = self._view_pose(location)
+        d, a = geo.pose_distance(self.sim.tool_pose(), T)
+        if d < 0.02 and a < np.radians(5.0):
+            return True, ""
+        return self._move_to(T, f"view {location}")
+
+    def _lookforat(self, action, attempt):
+        ok, why = self._view(action.args[0])
+        if not ok:
+            return False, why
+        self._look()
+        return True, ""
+
+    def _lookfor(self, action, attempt):
+        name = action.args[0]
+        ok, why = self._view(action.args[1])
+        if not ok:
+            return False, why
+        result = look_for(self.camera, name, self.models[name], self.depth, self.segmenter, self.pose,
+                          lambda: self.camera.last_left)
+        self._add_view(result.cloud)
+        if not result.found:
+            return False, f"lookfor {name}: {result.reason}"
+        self.memory.poses[name] = result.pose
+        return True, ""
+
+    def _schedule(self, attempt: int) -> PerturbationSchedule:
+        return PerturbationSchedule() if attempt == 0 else PerturbationSchedule(
+            translations=(0.005 * (attempt + 1),), rotations=(np.radians(3.0 * (attempt + 1)),))
+
+    def _pick(self, action, attempt):
+        name = action.args[0]
+        model, T_obj = self.models[name], self.memory.poses[name]
+        width = min(self.robot.config.gripper.max_width, 2 * model.footprint_radius + GRASP_CLEARANCE)
+        if self.sim.open_gripper(width).reason:
+            return False, "pick: cannot open the gripper"
+        planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
+                                  target=model, schedule=self._schedule(attempt))
+        plan = planner.plan(self.sim.joint_positions(), T_obj, self._grasp_at_band(self.db.get("pick"), model))
+        if not plan.ok:
+            return False, f"pick {name}: {plan.reason[:300]}"
+        for trajectory, checker_map, what in ((plan.approach, self._map(without=name), "approach"),
+                                              (plan.follow, self._map(without=name), "last inch")):
+            ok, why = self._run(trajectory, MotionChecker(self.robot, checker_map, width), f"pick {name}: {what}")
+            if not ok:
+                return False, why
+        grasp = self.sim.close_gripper()
+        if grasp.held_object != name:
+            return False, f"pick {name}: grasp failed: {grasp.reason}"
+        self.memory.held = name
+        self.memory.T_tool_held = geo.invert(self.sim.tool_pose()) @ T_obj
+        self.memory.picked_from[name] = T_obj.copy()
+        T_up = geo.transform(t=[0.0, 0.0, 0.05]) @ self.sim.tool_pose()
+        lift = tool_line(self.ik, self.sim.joint_positions(), T_up)
+        checker = MotionChecker(self.robot, self._map(without=name), self.sim.gripper_width(), self._held())
+        ok, why = self._run(lift, checker, f"pick {name}: lift")
+        # The object has left its place: forget its points in the map.
+        self.memory.cloud = remove_cylinder(self.memory.cloud, T_obj[:2, 3], model.footprint_radius + 0.015,
+                                            (T_obj[2, 3] - 0.01, T_obj[2, 3] + model.height + 0.02))
+        return ok, why
+
+    @staticmethod
+    def _grasp_at_band(entry, model: ObjectModel) -> np.ndarray:
+        """The pick demonstration shifted along the object's axis so that its grasp lands in the middle
+        of this object's grasp band (the demonstrated object's grasp height does not transfer)."""
+        T = entry.T_ref_ee.copy()
+        lo, hi = model.spec.grasp_band
+        T[:, 2, 3] += (lo + hi) / 2 - T[-1, 2, 3]
+        return T
+
+    def _object_motion(self, skill: str, T_base_ref: np.ndarray, attempt: int, release: bool, what: str,
+                       reference: ObjectModel | None = None):
+        """Move the held object along a demonstration's object trajectory in the frame ``T_base_ref``."""
+        held = self.memory.held
+        T_tool_obj = self.memory.T_tool_held
+        T_obj_tool = geo.invert(T_tool_obj)
+        entry = self.db.get(skill)
+        demo = entry.T_ref_obj.copy()
+        if skill == "pour" and reference is not None:
+            # Heights do not transfer: keep the demonstrated rim-over-rim geometry for this pair.
+            catalogue = load_catalogue()
+            demo_ref = catalogue.get(entry.parameters.get("reference_object", ""), reference)
+            demo_obj = catalogue.get(entry.object, self.models[held])
+            demo[:, 2, 3] += (reference.height - demo_ref.height) + (demo_obj.height - self.models[held].height)
+        # tool poses in the reference frame that move the held object as demonstrated
+        T_ref_tool = np.einsum("nij,jk->nik", demo, T_obj_tool)
+        planner = LastInchPlanner(self.robot, self._map(), self.sim.gripper_width(), held=self._held(),
+                                  target=reference, schedule=self._schedule(attempt))
+        plan = planner.plan(self.sim.joint_positions(), T_base_ref, T_ref_tool)
+        if not plan.ok:
+            return False, f"{what}: {plan.reason[:300]}"
+        checker = MotionChecker(self.robot, self._map(), self.sim.gripper_width(), self._held())
+        for trajectory, part in ((plan.approach, "approach"), (plan.follow, "last inch")):
+            ok, why = self._run(trajectory, checker, f"{what}: {part}")
+            if not ok:
+                return False, why
+        if not release:
+            return True, ""
+        self.sim.open_gripper(min(self.robot.config.gripper.max_width, self.sim.gripper_width() + 0.02))
+        placed = self.sim.object(held)
+        self.memory.held, self.memory.T_tool_held = None, None
+        self.memory.poses[held] = T_base_ref.copy()
+        T_back = self.sim.tool_pose() @ geo.transform(t=[0.0, 0.0, -0.08])
+        retreat = tool_line(self.ik, self.sim.joint_positions(), T_back)
+        ok, why = self._run(retreat, MotionChecker(self.robot, self._map(without=held), self.sim.gripper_width()),
+                            f"{what}: retreat")
+        if not placed.upright:
+            return False, f"{what}: '{held}' toppled when released"
+        return ok, why
+
+    def _surface_pose(self, xy: np.ndarray, location: str) -> np.ndarray:
+        yaw = geo.yaw_of((self.sim.tool_pose() @ self.memory.T_tool_held)[:3, :3])
+        return geo.transform(geo.rot_z(yaw), (xy[0], xy[1], self.scene.locations[location].surface_z))
+
+    def _place(self, action, attempt):
+        name, location = action.args[0], action.args[1]
+        loc = self.scene.locations[location]
+        return self._object_motion("place", self._surface_pose(np.array(loc.center), location), attempt, True,
+                                   f"place {name} on {location}")
+
+    def _placeback(self, action, attempt):
+        name = action.args[0]
+        return self._object_motion("place", self.memory.picked_from[name], attempt, True, f"place {name} back")
+
+    def _placeinfront(self, action, attempt):
+        name, ref, location = action.args[0], action.args[1], action.args[2]
+        T_ref = self.memory.poses[ref]
+        gap = self.models[ref].footprint_radius + self.models[name].footprint_radius + 0.015
+        toward = -T_ref[:2, 3] / np.linalg.norm(T_ref[:2, 3])  # towards the robot
+        xy = T_ref[:2, 3] + toward * gap
+        return self._object_motion("place", self._surface_pose(xy, location), attempt, True,
+                                   f"place {name} in front of {ref}")
+
+    def _pour(self, action, attempt):
+        source, target = action.args[0], action.args[1]
+        return self._object_motion("pour", self.memory.poses[target], attempt, False, f"pour {source} into {target}",
+                                   reference=self.models[target])

@@ -285,6 +285,20 @@ def _mesh_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_tick(args: argparse.Namespace) -> int:
+    from delta_bt.eval import bench_tick
+
+    result = bench_tick.run(args.ticks)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    for task, row in result["tasks"].items():
+        print(f"{task}: {row['nodes']} nodes, tick median {row['tick_us_median']} us against "
+              f"{row['bare_tick_us_median']} us for a bare py_trees tree of the same shape: {row['ratio']}x")
+    print(f"worst ratio: {result['ratio_vs_bare_py_trees']}x")
+    return 0
+
+
 def _scripted_task(args: argparse.Namespace) -> int:
     from delta_bt.eval import scripted_task
 
@@ -331,6 +345,10 @@ def build_parser() -> argparse.ArgumentParser:
     perception.add_argument("--seeds", type=int, default=4, help="seeded variations of each scene")
     perception.add_argument("--json", action="store_true", help="print one JSON object")
     perception.set_defaults(func=_bench_perception)
+    tick = bench_kinds.add_parser("tick", help="per-tick cost of the compiled trees against bare py_trees")
+    tick.add_argument("--ticks", type=int, default=2000)
+    tick.add_argument("--json", action="store_true", help="print one JSON object")
+    tick.set_defaults(func=_bench_tick)
     demo_bench = bench_kinds.add_parser("demo", help="demonstration parsing: time per frame, trajectory errors")
     demo_bench.add_argument("--seed", type=int, default=1)
     demo_bench.add_argument("--json", action="store_true", help="print one JSON object")

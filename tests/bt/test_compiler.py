@@ -175,3 +175,14 @@ def test_replanning_is_bounded(domain, shelf_plan):
     status, _, _ = run(executive, init)
     assert status == Status.FAILURE and executive.replans == 2
     assert "failed after 2 replan(s)" in executive.feedback_message and "skill (pick" in executive.feedback_message
+
+
+def test_bench_tick_json(capsys):
+    import json
+
+    from delta_bt.cli import main
+
+    assert main(["bench", "tick", "--ticks", "50", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["ratio_vs_bare_py_trees"] > 0 and set(result["tasks"]) == {"tight_shelf", "chemical_lab",
+                                                                              "grocery_stocking"}

@@ -142,6 +142,41 @@ def _compile(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    from delta_bt.bt.executive import run_tree
+    from delta_bt.eval.tasks import check
+
+    def show(executive) -> None:
+        if args.json:
+            return
+        running = [n.name for n in executive.iterate() if n.status.name == "RUNNING" and not n.children]
+        print(f"\r{(running[0] if running else executive.status.name)[:70]:<70}", end="", file=sys.stderr, flush=True)
+
+    result = run_tree(args.tree, args.seed, progress=show, log_path=args.log)
+    failure = None
+    if result.status.name != "SUCCESS":
+        last = result.failed_leaf or result.failure
+        node, _, reason = last.partition(": ")
+        category = "planning" if "replanning failed" in result.failure else "perception" if "lookfor" in last else \
+            "motion" if any(k in last for k in ("global", "tracking", "ik:", "validate")) else "execution"
+        failure = {"node": node, "reason": reason or result.failure, "category": category}
+    else:
+        ok, why = check(result.sim)
+        if not ok:
+            failure = {"node": "task", "reason": why, "category": "spill" if "spilled" in why and "holds" not in why
+                       else "execution"}
+    done = failure is None
+    report = {"success": done, "task": result.sim.scene.spec.task.family if result.sim.scene.spec.task else None,
+              "seed": args.seed, "failure": failure, "duration_s": round(result.seconds, 2),
+              "replans": result.replans, "ticks": result.ticks}
+    if args.json:
+        print(json.dumps(report))
+    else:
+        print(file=sys.stderr)
+        print("SUCCESS" if done else f"FAILED at {failure['node']}: {failure['reason']}")
+    return 0 if done else 1
+
+
 def _explain(args: argparse.Namespace) -> int:
     from delta_bt.planning.domain import load_domain
     from delta_bt.planning.explain import explain
@@ -378,6 +413,13 @@ def build_parser() -> argparse.ArgumentParser:
     comp.add_argument("--retries", type=int, default=3, help="attempts per action (with pose perturbations)")
     comp.add_argument("-o", "--output", default=None, help="tree file to write (default: print it)")
     comp.set_defaults(func=_compile)
+
+    runp = commands.add_parser("run", help="run a tree file on the simulated robot")
+    runp.add_argument("tree")
+    runp.add_argument("--seed", type=int, default=None, help="scene variation (default: the tree's)")
+    runp.add_argument("--log", default=None, help="JSON Lines execution log to write")
+    runp.add_argument("--json", action="store_true", help="print one JSON object")
+    runp.set_defaults(func=_run)
 
     why = commands.add_parser("explain", help="replay a written plan and show where it breaks")
     why.add_argument("plan", help="a text file with one action per line, e.g. 1. Pick(cola)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +40,7 @@ class RunResult:
     ticks: int = 0
     replans: int = 0
     events: list = field(default_factory=list)
+    failed_leaf: str = ""  # "path / to / leaf: feedback" of the last failure
 
 
 def _robot_state(atoms: frozenset) -> RobotState:
@@ -48,8 +50,18 @@ def _robot_state(atoms: frozenset) -> RobotState:
     return RobotState(facing=facing, held=held, picked_from=picked, arm_ready=("arm-ready",) in atoms)
 
 
-def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None) -> RunResult:
-    """Run the tree file at ``path`` in a simulation of its scene (variation ``seed``)."""
+def _snapshot(root: py_trees.behaviour.Behaviour) -> list[dict]:
+    return [{"id": str(node.id), "name": node.name, "status": node.status.name, "feedback": node.feedback_message}
+            for node in root.iterate()]
+
+
+def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None,
+             log_path: str | Path | None = None) -> RunResult:
+    """Run the tree file at ``path`` in a simulation of its scene (variation ``seed``).
+
+    With ``log_path``, every tick appends a JSON line (the tree snapshot, the state atoms when
+    they changed), flushed as it goes so an interrupted run leaves a valid log.
+    """
     header = config.read_yaml(path).data
     if not isinstance(header, dict) or "scene" not in header:
         raise ConfigError("a tree file names its scene", source=str(path), key="scene")
@@ -84,18 +96,31 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
         raise ConfigError("; ".join(problems), source=str(path), key="tree")
     executive.setup_with_descendants()
     started, ticks = time.perf_counter(), 0
+    log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115 (closed below)
+    last_state = None
     try:
         while time.perf_counter() - started < max_seconds:
             executive.tick_once()
             ticks += 1
+            if log is not None:
+                state = board.get(STATE)
+                entry = {"tick": ticks, "t": round(time.perf_counter() - started, 4), "tree": _snapshot(executive)}
+                if state != last_state:
+                    entry["state"] = sorted(list(a) for a in state)
+                    last_state = state
+                log.write(json.dumps(entry) + "\n")
+                log.flush()
             if progress is not None:
                 progress(executive)
             if executive.status != Status.RUNNING:
                 break
             time.sleep(TICK_PERIOD)
     except KeyboardInterrupt:
-        executive.stop(Status.INVALID)
+        executive.stop(Status.INVALID)  # halts the running leaf: its skill is cancelled
         raise
+    finally:
+        if log is not None:
+            log.close()
     failure = "" if executive.status == Status.SUCCESS else (executive.feedback_message or "timed out")
     return RunResult(executive.status, failure, time.perf_counter() - started, sim, skills, ticks, executive.replans,
-                     sim.events)
+                     sim.events, executive.failures[-1] if executive.failures else "")

@@ -26,3 +26,22 @@ def test_a_compiled_pick_runs_on_the_simulated_robot(tmp_path):
     assert [line.split(":")[0] for line in result.skills.log] == [
         "(face lab_area home)", "(lookfor blue_beaker lab_area)", "(pick blue_beaker lab_area)"]
     assert not any(e.kind == "collision" for e in result.events)
+
+
+def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
+    import json
+
+    tree = tmp_path / "pick.yaml"
+    assert main(["compile", "Pick up the blue beaker.", "--scene", str(SCENES / "chemical_lab.yaml"),
+                 "-o", str(tree)]) == 0
+    capsys.readouterr()
+    log = tmp_path / "run.jsonl"
+    code = main(["run", str(tree), "--json", "--log", str(log)])
+    report = json.loads(capsys.readouterr().out)
+    # Holding the beaker is not the chemical-lab task: the run itself succeeds, the task check fails.
+    assert code == 1 and report["success"] is False and report["task"] == "chemical_lab"
+    assert report["failure"]["node"] == "task"
+    assert "'cylinder' holds nothing (wanted green)" in report["failure"]["reason"]
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    assert lines and "tree" in lines[0] and "state" in lines[0]
+    assert {n["status"] for line in lines for n in line["tree"]} >= {"RUNNING", "SUCCESS"}

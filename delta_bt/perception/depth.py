@@ -120,14 +120,16 @@ class SimLearnedStereo(DepthEstimator):
 
 
 class LearnedStereo(DepthEstimator):
-    """Adapter for a learned stereo network (FoundationStereo-class) saved as TorchScript.
+    """Adapter for a learned stereo network (FoundationStereo-class): a ``torch.export`` file
+    (``.pt2``), a TorchScript file (other suffixes), an ONNX file (``.onnx``, through onnxruntime,
+    installed separately), or a loaded ``torch.nn.Module``.
 
     The network takes the left and right images as (1, 3, H, W) float tensors in [0, 255] padded
     to a multiple of ``pad`` px and returns disparity (1, 1, H, W) or (1, H, W) in px; it runs on the
     GPU when one is present.
 
     Args:
-        model: a path to the TorchScript file, or an already loaded ``torch.nn.Module``.
+        model: the model file's path, or a loaded ``torch.nn.Module``.
         pad: the network's input size multiple (px).
     """
 
@@ -138,13 +140,29 @@ class LearnedStereo(DepthEstimator):
 
         self.torch = torch
         self.device = device or ("cuda" if torch.cuda.is_available() else "cpu")
+        self.pad = pad
+        self.onnx = None
         if isinstance(model, (str, Path)):
             if not Path(model).is_file():
                 raise PerceptionError(f"learned stereo model file '{model}' not found; export a FoundationStereo-class "
-                                      "network to TorchScript and give its path (depth.model in the config)")
-            model = torch.jit.load(str(model), map_location=self.device)
-        self.model = model.to(self.device).eval()
-        self.pad = pad
+                                      "network to TorchScript or ONNX and give its path (depth.model in the config)")
+            if str(model).endswith(".onnx"):
+                try:
+                    import onnxruntime
+                except ImportError:
+                    raise PerceptionError("ONNX models need onnxruntime: pip install onnxruntime "
+                                          "(or onnxruntime-gpu)") from None
+                providers = [p for p in ("CUDAExecutionProvider", "CPUExecutionProvider")
+                             if p in onnxruntime.get_available_providers()]
+                self.onnx = onnxruntime.InferenceSession(str(model), providers=providers)
+                return
+            if str(model).endswith(".pt2"):  # torch.export
+                model = torch.export.load(str(model)).module()
+            else:
+                model = torch.jit.load(str(model), map_location=self.device)
+        self.model = model.to(self.device)
+        if hasattr(self.model, "eval") and not str(type(self.model)).endswith("GraphModule'>"):
+            self.model = self.model.eval()
 
     def _tensor(self, image: np.ndarray):
         h, w = image.shape[:2]
@@ -154,8 +172,14 @@ class LearnedStereo(DepthEstimator):
 
     def estimate(self, frame, transparent_mask=None, truth=None):
         h, w = frame.left.shape[:2]
+        left, right = self._tensor(frame.left), self._tensor(frame.right)
+        if self.onnx is not None:
+            names = [i.name for i in self.onnx.get_inputs()]
+            out = self.onnx.run(None, {names[0]: left.cpu().numpy(), names[1]: right.cpu().numpy()})[0]
+            disparity = np.asarray(out, dtype=np.float32).reshape(out.shape[-2], out.shape[-1])[:h, :w]
+            return disparity_to_depth(disparity, float(frame.K[0, 0]), frame.baseline)
         with self.torch.no_grad():
-            out = self.model(self._tensor(frame.left), self._tensor(frame.right))
+            out = self.model(left, right)
         disparity = out.reshape(out.shape[-2], out.shape[-1])[:h, :w].float().cpu().numpy()
         return disparity_to_depth(disparity, float(frame.K[0, 0]), frame.baseline)
 

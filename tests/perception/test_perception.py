@@ -118,6 +118,22 @@ def test_learned_stereo_adapter_pre_and_post_processing(lab_view):
         LearnedStereo("/nonexistent/foundation_stereo.pt")
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_learned_stereo_loads_torchscript_files(lab_view, tmp_path):
+    import torch
+
+    _, _, frame, _ = lab_view
+
+    class Half(torch.nn.Module):
+        def forward(self, left, right):
+            return (left[:, :1] * 0 + 32.0)
+
+    path = tmp_path / "stereo.pt"
+    torch.jit.script(Half()).save(str(path))
+    depth = LearnedStereo(path).estimate(frame)
+    assert np.allclose(depth, frame.K[0, 0] * frame.baseline / 32.0)
+
+
 @pytest.mark.parametrize(("scene_name", "name", "seed", "yaw"), [
     ("chemical_lab", "cylinder", 0, None), ("chemical_lab", "mug", 1, np.pi - 0.6),
     ("tight_shelf", "juice_bottle", 2, None), ("grocery_stocking", "glass_bottle", 3, None),

@@ -161,8 +161,10 @@ class LearnedStereo(DepthEstimator):
             else:
                 model = torch.jit.load(str(model), map_location=self.device)
         self.model = model.to(self.device)
-        if hasattr(self.model, "eval") and not str(type(self.model)).endswith("GraphModule'>"):
-            self.model = self.model.eval()
+        try:
+            self.model.eval()
+        except (NotImplementedError, RuntimeError):  # exported programs have no train/eval modes
+            pass
 
     def _tensor(self, image: np.ndarray):
         h, w = image.shape[:2]

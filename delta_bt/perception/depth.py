@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from abc import ABC, abstractmethod
 from pathlib import Path
 
@@ -161,10 +162,8 @@ class LearnedStereo(DepthEstimator):
             else:
                 model = torch.jit.load(str(model), map_location=self.device)
         self.model = model.to(self.device)
-        try:
+        with contextlib.suppress(NotImplementedError, RuntimeError):  # exported programs have no eval mode
             self.model.eval()
-        except (NotImplementedError, RuntimeError):  # exported programs have no train/eval modes
-            pass
 
     def _tensor(self, image: np.ndarray):
         h, w = image.shape[:2]

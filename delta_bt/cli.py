@@ -35,20 +35,6 @@ def _scene_show(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench_sim(args: argparse.Namespace) -> int:
-    from delta_bt.eval import bench_sim
-
-    result = bench_sim.run(args.scene or bench_sim.DEFAULT_SCENE, checks=args.checks, executions=args.executions)
-    if args.json:
-        print(json.dumps(result))
-    else:
-        print(f"collision check (robot vs {result['scene']} world + self), median: "
-              f"{result['collision_check_us_median']:.1f} us over {result['checks']} checks")
-        print(f"execute a 2 s trajectory ({result['checked_states_per_2s_trajectory']} checked states), median: "
-              f"{result['execute_2s_ms_median']:.2f} ms over {result['executions']} runs")
-    return 0
-
-
 def _plan(args: argparse.Namespace) -> int:
     from delta_bt.files import write_text_atomic
     from delta_bt.planning.domain import load_domain
@@ -200,63 +186,6 @@ def _explain(args: argparse.Namespace) -> int:
     return 0 if report.failure is None else 1
 
 
-def _bench_planning(args: argparse.Namespace) -> int:
-    from delta_bt.eval import bench_planning
-
-    result = bench_planning.run(max_objects=args.max_objects, repeats=args.repeats)
-    if args.json:
-        print(json.dumps(result))
-        return 0
-    print("grounded search on the paper tasks (rules skeleton), median ms: "
-          + ", ".join(f"{task} {ms:.2f}" for task, ms in result["paper_tasks_ms"].items()))
-    print(f"{'objects':>7} {'grounded ms':>12} {'FastDownward ms':>16} {'pyperplan ms':>13} {'speed-up vs FD':>15}"
-          f" {'plan lengths (ours/FD/pyperplan)':>34}")
-    for row in result["sizes"]:
-        pp = "skipped" if row["pyperplan_ms"] is None else f"{row['pyperplan_ms']:.1f}"
-        lengths = f"{row['grounded_len']}/{row['fast_downward_len']}/{row['pyperplan_len'] or '-'}"
-        print(f"{row['objects']:>7} {row['grounded_ms']:>12.2f} {row['fast_downward_ms']:>16.1f} {pp:>13} "
-              f"{row['fast_downward_ms'] / row['grounded_ms']:>14.0f}x {lengths:>34}")
-    return 0
-
-
-def _bench_motion(args: argparse.Namespace) -> int:
-    from delta_bt.eval import bench_motion
-
-    result = bench_motion.run(queries=args.queries, seed=args.seed)
-    if args.json:
-        print(json.dumps(result))
-        return 0
-    print(f"QP IK step (placo, no collision constraint), median: {result['ik_step_us_median']:.1f} us")
-    for scene, row in result["scenes"].items():
-        rate = "n/a" if row["success_rate"] is None else f"{row['success_rate'] * 100:.1f} %"
-        print(f"{scene}: {row['reachable']}/{row['queries']} reachable queries, global planning success {rate}, "
-              f"time median {row['plan_ms_median']} ms, p90 {row['plan_ms_p90']} ms, p99 {row['plan_ms_p99']} ms; "
-              f"last-inch final error median {row['final_pos_err_mm_median']} mm, "
-              f"{row['final_rot_err_deg_median']} deg; tracking failures {row['tracking_failures']}, "
-              f"rejected by validation {row['validation_rejections']}, executed {row['executed']}, "
-              f"fraction with a collision: {row['collision_fraction']}")
-    return 0
-
-
-def _bench_perception(args: argparse.Namespace) -> int:
-    from delta_bt.eval import bench_perception
-
-    result = bench_perception.run(seeds=args.seeds)
-    if args.json:
-        print(json.dumps(result))
-        return 0
-    print(f"{result['views']} seeded views of the three scenes")
-    for name, row in result["depth"].items():
-        print(f"depth {name:<19} median error: transparent {row['transparent_err_mm_median']} mm, "
-              f"opaque {row['opaque_err_mm_median']} mm")
-    for name, row in result["pose"].items():
-        print(f"pose {name:<9} translation {row['trans_err_mm_median']} mm (p90 {row['trans_err_mm_p90']}), "
-              f"rotation {row['rot_err_deg_median']} deg (p90 {row['rot_err_deg_p90']}), ADD-S "
-              f"{row['add_s_mm_median']} mm, {row['ms_per_estimate_median']} ms per estimate, "
-              f"{row['failures']} not found")
-    return 0
-
-
 def _progress(label: str):
     def show(done: int, total: int) -> None:
         print(f"\r{label}: frame {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)
@@ -289,21 +218,6 @@ def _demo_parse(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench_demo(args: argparse.Namespace) -> int:
-    from delta_bt.eval import bench_demo
-
-    result = bench_demo.run(seed=args.seed)
-    if args.json:
-        print(json.dumps(result))
-        return 0
-    print(f"parse time per frame, median: {result['ms_per_frame_median']} ms")
-    for skill, row in result["skills"].items():
-        print(f"{skill}: end-effector trajectory error median {row['pos_err_mm_median']} mm, "
-              f"{row['rot_err_deg_median']} deg; object {row['object_pos_err_mm_median']} mm "
-              f"({row['kept']} of {row['frames']} frames kept)")
-    return 0
-
-
 def _mesh_add(args: argparse.Namespace) -> int:
     from delta_bt.skills.mesh_db import add_mesh
 
@@ -320,17 +234,27 @@ def _mesh_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench_tick(args: argparse.Namespace) -> int:
-    from delta_bt.eval import bench_tick
+#: bench name -> (module in delta_bt.eval, the run() options taken from the command line)
+BENCH_OPTIONS = {
+    "sim": ("bench_sim", ("checks", "executions")),
+    "planning": ("bench_planning", ("max_objects", "repeats")),
+    "motion": ("bench_motion", ("queries", "seed")),
+    "perception": ("bench_perception", ("seeds",)),
+    "demo": ("bench_demo", ("seed",)),
+    "tick": ("bench_tick", ("ticks",)),
+}
 
-    result = bench_tick.run(args.ticks)
-    if args.json:
-        print(json.dumps(result))
-        return 0
-    for task, row in result["tasks"].items():
-        print(f"{task}: {row['nodes']} nodes, tick median {row['tick_us_median']} us against "
-              f"{row['bare_tick_us_median']} us for a bare py_trees tree of the same shape: {row['ratio']}x")
-    print(f"worst ratio: {result['ratio_vs_bare_py_trees']}x")
+
+def _bench(args: argparse.Namespace) -> int:
+    import importlib
+
+    module_name, options = BENCH_OPTIONS[args.bench]
+    module = importlib.import_module(f"delta_bt.eval.{module_name}")
+    kwargs = {k: getattr(args, k) for k in options}
+    if args.bench == "sim" and args.scene:
+        kwargs["scene_path"] = args.scene
+    result = module.run(**kwargs)
+    print(json.dumps(result) if args.json else module.report(result), end="\n" if args.json else "")
     return 0
 
 
@@ -365,29 +289,29 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--checks", type=int, default=2000)
     sim.add_argument("--executions", type=int, default=15)
     sim.add_argument("--json", action="store_true", help="print one JSON object")
-    sim.set_defaults(func=_bench_sim)
+    sim.set_defaults(func=_bench, bench="sim")
     planning = bench_kinds.add_parser("planning", help="grounded search vs Fast Downward and pyperplan")
     planning.add_argument("--max-objects", type=int, default=10)
     planning.add_argument("--repeats", type=int, default=5, help="repeats of the grounded search per problem")
     planning.add_argument("--json", action="store_true", help="print one JSON object")
-    planning.set_defaults(func=_bench_planning)
+    planning.set_defaults(func=_bench, bench="planning")
     motion = bench_kinds.add_parser("motion", help="global planning, IK and last-inch tracking over seeded queries")
     motion.add_argument("--queries", type=int, default=100, help="seeded queries per scene")
     motion.add_argument("--seed", type=int, default=0)
     motion.add_argument("--json", action="store_true", help="print one JSON object")
-    motion.set_defaults(func=_bench_motion)
+    motion.set_defaults(func=_bench, bench="motion")
     perception = bench_kinds.add_parser("perception", help="depth and 6D pose accuracy over seeded views")
     perception.add_argument("--seeds", type=int, default=4, help="seeded variations of each scene")
     perception.add_argument("--json", action="store_true", help="print one JSON object")
-    perception.set_defaults(func=_bench_perception)
+    perception.set_defaults(func=_bench, bench="perception")
     tick = bench_kinds.add_parser("tick", help="per-tick cost of the compiled trees against bare py_trees")
     tick.add_argument("--ticks", type=int, default=2000)
     tick.add_argument("--json", action="store_true", help="print one JSON object")
-    tick.set_defaults(func=_bench_tick)
+    tick.set_defaults(func=_bench, bench="tick")
     demo_bench = bench_kinds.add_parser("demo", help="demonstration parsing: time per frame, trajectory errors")
     demo_bench.add_argument("--seed", type=int, default=1)
     demo_bench.add_argument("--json", action="store_true", help="print one JSON object")
-    demo_bench.set_defaults(func=_bench_demo)
+    demo_bench.set_defaults(func=_bench, bench="demo")
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')

@@ -47,3 +47,14 @@ def run(seed: int = 1, object_type: str = "cola_bottle") -> dict:
                              "object_pos_err_mm_median": round(float(np.median(obj)), 2),
                              "frames": frames, "kept": len(parsed.times)}
     return {"ms_per_frame_median": round(float(np.median(per_frame)), 1), "skills": skills}
+
+
+def report(result: dict) -> str:
+    """The figures as text, one line each."""
+    lines: list[str] = []
+    lines.append(f"parse time per frame, median: {result['ms_per_frame_median']} ms")
+    for skill, row in result["skills"].items():
+        lines.append(f"{skill}: end-effector trajectory error median {row['pos_err_mm_median']} mm, "
+                     f"{row['rot_err_deg_median']} deg; object {row['object_pos_err_mm_median']} mm "
+                     f"({row['kept']} of {row['frames']} frames kept)")
+    return "\n".join(lines) + "\n"

@@ -142,4 +142,17 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
     return result
 
 
-
+def report(result: dict) -> str:
+    """The figures as text, one line each."""
+    lines: list[str] = []
+    lines.append(f"QP IK step (placo, no collision constraint), median: {result['ik_step_us_median']:.1f} us")
+    for scene, row in result["scenes"].items():
+        rate = "n/a" if row["success_rate"] is None else f"{row['success_rate'] * 100:.1f} %"
+        lines.append(f"{scene}: {row['reachable']}/{row['queries']} reachable queries, "
+                     f"global planning success {rate}, time median {row['plan_ms_median']} ms, "
+                     f"p90 {row['plan_ms_p90']} ms, p99 {row['plan_ms_p99']} ms; "
+                     f"last-inch final error median {row['final_pos_err_mm_median']} mm, "
+                     f"{row['final_rot_err_deg_median']} deg; tracking failures {row['tracking_failures']}, "
+                     f"rejected by validation {row['validation_rejections']}, executed {row['executed']}, "
+                     f"fraction with a collision: {row['collision_fraction']}")
+    return "\n".join(lines) + "\n"

@@ -112,3 +112,18 @@ def run(seeds: int = 4) -> dict:
                                 "add_s_mm_median": med(row["adds"]), "ms_per_estimate_median": med(row["ms"]),
                                 "failures": row["failures"]}
     return result
+
+
+def report(result: dict) -> str:
+    """The figures as text, one line each."""
+    lines: list[str] = []
+    lines.append(f"{result['views']} seeded views of the three scenes")
+    for name, row in result["depth"].items():
+        lines.append(f"depth {name:<19} median error: transparent {row['transparent_err_mm_median']} mm, "
+                     f"opaque {row['opaque_err_mm_median']} mm")
+    for name, row in result["pose"].items():
+        lines.append(f"pose {name:<9} translation {row['trans_err_mm_median']} mm (p90 {row['trans_err_mm_p90']}), "
+                     f"rotation {row['rot_err_deg_median']} deg (p90 {row['rot_err_deg_p90']}), ADD-S "
+                     f"{row['add_s_mm_median']} mm, {row['ms_per_estimate_median']} ms per estimate, "
+                     f"{row['failures']} not found")
+    return "\n".join(lines) + "\n"

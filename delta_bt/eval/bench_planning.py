@@ -94,3 +94,19 @@ def run(max_objects: int = 10, repeats: int = 5, classical_repeats: int = 3, pyp
                       "pyperplan_ms": None if pp_ms is None else round(pp_ms, 1), "grounded_len": len(result.plan),
                       "fast_downward_len": fd_len, "pyperplan_len": pp_len, "grounded_ok": result.ok})
     return {"paper_tasks_ms": paper, "sizes": sizes}
+
+
+def report(result: dict) -> str:
+    """The figures as text, one line each."""
+    lines: list[str] = []
+    lines.append("grounded search on the paper tasks (rules skeleton), median ms: "
+                 + ", ".join(f"{task} {ms:.2f}" for task, ms in result["paper_tasks_ms"].items()))
+    lines.append(f"{'objects':>7} {'grounded ms':>12} {'FastDownward ms':>16} {'pyperplan ms':>13} "
+                 f"{'speed-up vs FD':>15}"
+                 f" {'plan lengths (ours/FD/pyperplan)':>34}")
+    for row in result["sizes"]:
+        pp = "skipped" if row["pyperplan_ms"] is None else f"{row['pyperplan_ms']:.1f}"
+        lengths = f"{row['grounded_len']}/{row['fast_downward_len']}/{row['pyperplan_len'] or '-'}"
+        lines.append(f"{row['objects']:>7} {row['grounded_ms']:>12.2f} {row['fast_downward_ms']:>16.1f} {pp:>13} "
+                     f"{row['fast_downward_ms'] / row['grounded_ms']:>14.0f}x {lengths:>34}")
+    return "\n".join(lines) + "\n"

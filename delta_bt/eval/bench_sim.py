@@ -73,3 +73,11 @@ def run(scene_path: str | Path = DEFAULT_SCENE, checks: int = 2000, executions: 
         "checks": checks,
         "executions": executions,
     }
+
+
+def report(result: dict) -> str:
+    """The figures as text, one line each."""
+    return (f"collision check (robot vs {result['scene']} world + self), median: "
+            f"{result['collision_check_us_median']:.1f} us over {result['checks']} checks\n"
+            f"execute a 2 s trajectory ({result['checked_states_per_2s_trajectory']} checked states), median: "
+            f"{result['execute_2s_ms_median']:.2f} ms over {result['executions']} runs\n")

@@ -73,3 +73,13 @@ def run(ticks: int = 2000) -> dict:
     py_trees.blackboard.Blackboard.clear()
     ratio = max(r["ratio"] for r in rows.values())
     return {"ratio_vs_bare_py_trees": ratio, "tasks": rows}
+
+
+def report(result: dict) -> str:
+    """The figures as text, one line each."""
+    lines: list[str] = []
+    for task, row in result["tasks"].items():
+        lines.append(f"{task}: {row['nodes']} nodes, tick median {row['tick_us_median']} us against "
+                     f"{row['bare_tick_us_median']} us for a bare py_trees tree of the same shape: {row['ratio']}x")
+    lines.append(f"worst ratio: {result['ratio_vs_bare_py_trees']}x")
+    return "\n".join(lines) + "\n"

@@ -180,11 +180,7 @@ def test_worker_plans_in_another_process_and_can_be_cancelled(robot, ik):
         request = PlanRequest(str(robot.directory), cmap, 0.05, None, robot.named("home"), q_goal,
                               GlobalPlannerConfig())
         worker.submit(request)
-        result = None
-        for _ in range(600):
-            result = worker.poll(timeout=0.1)
-            if result is not None:
-                break
+        result = _wait(worker)
         assert result is not None and result.ok
         # RRT* refines for its whole budget: cancel stops it at once and the worker stays usable.
         shelf = load_scene(SCENES / "tight_shelf.yaml")
@@ -195,14 +191,19 @@ def test_worker_plans_in_another_process_and_can_be_cancelled(robot, ik):
         assert worker.poll(timeout=0.5) is None
         worker.cancel()
         worker.submit(request)
-        result = None
-        for _ in range(600):
-            result = worker.poll(timeout=0.1)
-            if result is not None:
-                break
+        result = _wait(worker)
         assert result is not None and result.ok
     finally:
         worker.close()
+
+
+def _wait(worker: PlanningWorker, seconds: float = 60.0):
+    """The worker's result, polling every 0.1 s for up to ``seconds``; None if none came."""
+    for _ in range(int(seconds / 0.1)):
+        result = worker.poll(timeout=0.1)
+        if result is not None:
+            return result
+    return None
 
 
 def test_bench_motion_json(capsys):

@@ -55,6 +55,21 @@ def _snapshot(root: py_trees.behaviour.Behaviour) -> list[dict]:
             for node in root.iterate()]
 
 
+def _check_objects(tree_file: yaml_io.TreeFile, scene, path: str | Path) -> None:
+    """A tree compiled for objects the scene variation does not have cannot run: say so before the
+    first tick, rather than let a guard fail on them."""
+    named = {atom[1] for atom in tree_file.blackboard.get(STATE, ()) if atom[0] == "at"}
+    missing = sorted(named - set(scene.objects))
+    if missing:
+        instruction = scene.instruction() if scene.spec.task is not None else "INSTRUCTION"
+        variation = "nominal variation" if scene.seed is None else f"variation of seed {scene.seed}"
+        raise ConfigError(
+            f"the tree was compiled for {', '.join(missing)}, which the {variation} of scene {scene.name} "
+            f"does not hold (it holds {', '.join(sorted(scene.objects))}); compile a tree for it: "
+            f"delta-bt compile \"{instruction}\" --scene {scene.source} --seed {scene.seed}",
+            source=str(path), key=f"blackboard.{STATE}")
+
+
 def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None,
              log_path: str | Path | None = None) -> RunResult:
     """Run the tree file at ``path`` in a simulation of its scene (variation ``seed``).
@@ -74,6 +89,7 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
         return Skill(f"skill {action}", skills.work(action))
 
     tree_file = yaml_io.load(path, domain, factory)
+    _check_objects(tree_file, scene, path)
     init = problem_from_scene(scene).init  # the state of this variation of the scene
     instruction = tree_file.instruction
 

@@ -45,3 +45,14 @@ def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
     lines = [json.loads(line) for line in log.read_text().splitlines()]
     assert lines and "tree" in lines[0] and "state" in lines[0]
     assert {n["status"] for line in lines for n in line["tree"]} >= {"RUNNING", "SUCCESS"}
+
+
+def test_a_tree_for_objects_the_variation_lacks_is_bad_input(capsys):
+    from pathlib import Path
+
+    tree = Path(__file__).resolve().parents[2] / "trees" / "tight_shelf.yaml"
+    # Seed 0 of the tight shelf replaces the beaker the shipped tree was compiled for.
+    assert main(["run", str(tree), "--seed", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "key 'blackboard./plan/state'" in err and "compiled for beaker" in err
+    assert "delta-bt compile" in err and "--seed 0" in err and "Traceback" not in err

@@ -71,11 +71,15 @@ def _check_objects(tree_file: yaml_io.TreeFile, scene, path: str | Path) -> None
 
 
 def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None,
-             log_path: str | Path | None = None) -> RunResult:
+             log_path: str | Path | None = None, depth: str = "sim_learned_stereo", pose: str = "default",
+             collision_checking: bool = True, observer=None) -> RunResult:
     """Run the tree file at ``path`` in a simulation of its scene (variation ``seed``).
 
     With ``log_path``, every tick appends a JSON line (the tree snapshot, the state atoms when
-    they changed), flushed as it goes so an interrupted run leaves a valid log.
+    they changed), flushed as it goes so an interrupted run leaves a valid log. ``depth`` and
+    ``pose`` name the perception stack's estimators, ``collision_checking=False`` plans without the
+    perceived point cloud (baselines and ablations). ``observer(executive, skills, state, tick)``
+    is called after every tick (a viewer); it must return quickly.
     """
     header = config.read_yaml(path).data
     if not isinstance(header, dict) or "scene" not in header:
@@ -83,7 +87,8 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
     scene = load_scene(header["scene"], seed if seed is not None else header.get("seed"))
     domain = load_domain()
     sim = KinematicSimulator(scene)
-    skills = RobotSkills(sim, SimCamera(sim, seed=seed or 0), scene, {n: o.model for n, o in scene.objects.items()})
+    skills = RobotSkills(sim, SimCamera(sim, seed=seed or 0), scene, {n: o.model for n, o in scene.objects.items()},
+                         depth=depth, pose=pose, collision_checking=collision_checking)
 
     def factory(action):
         return Skill(f"skill {action}", skills.work(action))
@@ -128,6 +133,8 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
                 log.flush()
             if progress is not None:
                 progress(executive)
+            if observer is not None:
+                observer(executive, skills, board.get(STATE), ticks)
             if executive.status != Status.RUNNING:
                 break
             time.sleep(TICK_PERIOD)

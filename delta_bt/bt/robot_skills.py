@@ -77,7 +77,7 @@ class RobotSkills:
     """
 
     def __init__(self, sim, camera, scene: Scene, models: dict[str, ObjectModel], db: TrajectoryDB | None = None,
-                 depth: str = "sim_learned_stereo", pose: str = "default") -> None:
+                 depth: str = "sim_learned_stereo", pose: str = "default", collision_checking: bool = True) -> None:
         self.sim, self.camera, self.scene, self.models = sim, camera, scene, models
         self.robot: Robot = sim.robot
         self.ik = ToolIK(self.robot)
@@ -85,13 +85,16 @@ class RobotSkills:
         self.depth = make_depth_estimator(depth)
         self.pose = make_pose_estimator(pose)
         self.segmenter = OracleSegmenter(list(sim.objects))
+        #: Without collision checking (the YODO baseline's adaptation) the motion planners see only the
+        #: known fixtures, never the perceived point cloud.
+        self.collision_checking = collision_checking
         self.memory = Memory()
         self.lock = threading.Lock()
         self.log: list[str] = []
 
     # -- helpers -------------------------------------------------------------------------------
     def _map(self, without: str | None = None):
-        cloud = self._unknown(self.memory.cloud)
+        cloud = self._unknown(self.memory.cloud) if self.collision_checking else np.zeros((0, 3))
         if without is not None and without in self.memory.poses:
             model = self.models[without]
             T = self.memory.poses[without]

@@ -11,15 +11,15 @@ task:
 boxes:
   - {name: table, size: [1.4, 1.6, 0.04], position: [0.45, 0.0, -0.02], color: [0.55, 0.45, 0.35, 1.0]}
 cylinders:
-  - {name: coaster, radius: 0.05, height: 0.005, position: [0.35, 0.32, 0.0], color: [0.2, 0.2, 0.2, 1.0]}
+  - {name: coaster, radius: 0.05, height: 0.005, position: [0.48, 0.33, 0.0], color: [0.2, 0.2, 0.2, 1.0]}
 shelves:
   # Three 105 mm compartments: a 70 mm beaker or bottle leaves 17.5 mm each side, the 72 mm wine
   # glass 16.5 mm; with the +-2 mm lateral variation every clearance stays within 12.5-19.5 mm.
-  - {name: shelf, position: [0.50, 0.0, 0.015], depth: 0.25, height: 0.28, board: 0.015,
+  - {name: shelf, position: [0.64, 0.0, 0.015], depth: 0.25, height: 0.28, board: 0.015,
      compartments: [0.105, 0.105, 0.105]}
 locations:
-  - {name: shelf, surface: shelf/bottom, center: [0.625, 0.0], size: [0.25, 0.345]}
-  - {name: coaster, surface: coaster, center: [0.35, 0.32], size: [0.07, 0.07]}
+  - {name: shelf, surface: shelf/bottom, center: [0.765, 0.0], size: [0.25, 0.345]}
+  - {name: coaster, surface: coaster, center: [0.48, 0.33], size: [0.07, 0.07]}
 objects:
   - type: beaker
     role: target

@@ -30,11 +30,13 @@ from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
+from delta_bt.motion.tracking import TrackingConfig
 from delta_bt.motion.validate import validate
 from delta_bt.perception.depth import make_depth_estimator
 from delta_bt.perception.lookfor import look_for
 from delta_bt.perception.pose import make_pose_estimator
 from delta_bt.perception.segmentation import OracleSegmenter
+from delta_bt.skills.retarget import hand_yaw, transfer_pour
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
 from delta_bt.world.collision_map import build_map, remove_cylinder
@@ -45,13 +47,35 @@ from delta_bt.world.scene import Scene
 
 #: Views: the camera looks at a location from this far back (m, horizontally towards the robot) and up.
 VIEW_BACK, VIEW_UP = 0.3, 0.3
-#: Opening beyond the object's diameter when approaching a grasp (m): 6 mm each side, about twice the
-#: pose and tracking error.
-GRASP_CLEARANCE = 0.012
+#: Opening beyond the object's diameter when approaching a grasp (m): 4 mm each side, twice the
+#: last-inch tracking tolerance (2 mm) and ten times the median pose error. The 10 mm fingers must
+#: also fit between the object and a tight shelf's divider (12.5-19.5 mm).
+GRASP_CLEARANCE = 0.008
+#: A placed object is released this far (m) above its support: touching it would be a collision, and
+#: the simulator lets objects drop from up to 15 mm.
+RELEASE_HEIGHT = 0.004
+#: A place's demonstration is aligned to come from this far (m) above the target.
+PLACE_FROM_ABOVE = 0.3
+#: Straight tool motions tried in turn, (back along the tool axis, up) in m, the first free one is
+#: made: the lift after a grasp (as high as a shelf board above allows), then back out of a
+#: compartment when there is room, and the retreat after a release.
+LIFTS = ((0.0, 0.05), (0.0, 0.03), (0.0, 0.015))
+PICK_RETREATS = ((0.12, 0.0), (0.06, 0.0))
+RELEASE_RETREATS = ((0.08, 0.0), (0.06, 0.04), (0.04, 0.08))
+#: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
+#: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
+POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
+                               iterations_per_waypoint=80)
 #: Points within this distance (m) of the tool or the wrist are the robot's own gripper.
 SELF_RADIUS = 0.09
 #: Cloud points within this distance (m) of a known fixture belong to it (3 sigma of the depth noise).
 FIXTURE_TOLERANCE = 0.012
+
+
+def _surface_points(model: ObjectModel) -> np.ndarray:
+    """Points on the object's surface (its canonical frame): the mesh's vertices and face centres."""
+    mesh = model.mesh
+    return np.vstack([mesh.vertices, mesh.triangles_center])
 
 
 @dataclass
@@ -91,6 +115,12 @@ class RobotSkills:
         self.memory = Memory()
         self.lock = threading.Lock()
         self.log: list[str] = []
+        #: The latest motion, for viewers and logs (read-only to them): the collision map built last,
+        #: (demonstrated, retargeted) tool waypoints (N, 4, 4; base frame, m) of the last skill
+        #: motion planned (retargeted is None when planning failed), the last trajectory executed.
+        self.last_map = None
+        self.last_waypoints: tuple[np.ndarray, np.ndarray | None] | None = None
+        self.last_trajectory = None
 
     # -- helpers -------------------------------------------------------------------------------
     def _map(self, without: str | None = None):
@@ -100,7 +130,8 @@ class RobotSkills:
             T = self.memory.poses[without]
             cloud = remove_cylinder(cloud, T[:2, 3], model.footprint_radius + 0.015,
                                     (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02))
-        return build_map(cloud, 0.02, tuple(self.scene.fixtures.values()))
+        self.last_map = build_map(cloud, 0.02, tuple(self.scene.fixtures.values()))
+        return self.last_map
 
     def _unknown(self, cloud: np.ndarray) -> np.ndarray:
         """The points not on a known fixture (those are in the map exactly, as primitives)."""
@@ -122,6 +153,7 @@ class RobotSkills:
         return (self.models[self.memory.held], self.memory.T_tool_held)
 
     def _run(self, trajectory, checker, what: str) -> tuple[bool, str]:
+        self.last_trajectory = trajectory
         problems = validate(trajectory, checker, self.sim.joint_positions())
         if problems:
             return False, f"{what}: not executed, invalid: {problems[0].detail}"
@@ -130,11 +162,11 @@ class RobotSkills:
 
     def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None) -> tuple[bool, str]:
         q = self.sim.joint_positions()
+        checker = MotionChecker(self.robot, self._map(without), self.sim.gripper_width(), self._held())
         try:
-            goal = self.ik.solve(T_tool, q)
+            goal = self.ik.solve(T_tool, q, accept=checker.valid)
         except IKError as exc:
             return False, f"{what}: {exc}"
-        checker = MotionChecker(self.robot, self._map(without), self.sim.gripper_width(), self._held())
         path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0))
         if not path.ok:
             return False, f"{what}: {path.reason}"
@@ -240,13 +272,16 @@ class RobotSkills:
         if self.sim.open_gripper(width).reason:
             return False, "pick: cannot open the gripper"
         planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
-                                  target=model, schedule=self._schedule(attempt))
-        plan = planner.plan(self.sim.joint_positions(), T_obj, self._grasp_at_band(self.db.get("pick"), model))
+                                  target=model, schedule=self._schedule(attempt), grasp=True)
+        demo = self._grasp_at_band(self.db.get("pick"), model)
+        plan = planner.plan(self.sim.joint_positions(), T_obj, demo)
+        self.last_waypoints = (T_obj @ demo, plan.waypoints)
         if not plan.ok:
             return False, f"pick {name}: {plan.reason[:300]}"
         for trajectory, checker_map, what in ((plan.approach, self._map(without=name), "approach"),
                                               (plan.follow, self._map(without=name), "last inch")):
-            ok, why = self._run(trajectory, MotionChecker(self.robot, checker_map, width), f"pick {name}: {what}")
+            checker = MotionChecker(self.robot, checker_map, width, target=(model, T_obj))
+            ok, why = self._run(trajectory, checker, f"pick {name}: {what}")
             if not ok:
                 return False, why
         grasp = self.sim.close_gripper()
@@ -255,10 +290,10 @@ class RobotSkills:
         self.memory.held = name
         self.memory.T_tool_held = geo.invert(self.sim.tool_pose()) @ T_obj
         self.memory.picked_from[name] = T_obj.copy()
-        T_up = geo.transform(t=[0.0, 0.0, 0.05]) @ self.sim.tool_pose()
-        lift = tool_line(self.ik, self.sim.joint_positions(), T_up)
         checker = MotionChecker(self.robot, self._map(without=name), self.sim.gripper_width(), self._held())
-        ok, why = self._run(lift, checker, f"pick {name}: lift")
+        ok, why = self._move_away(LIFTS, checker, f"pick {name}: lift")
+        if ok:  # out the way the fingers came in, when the space behind allows (a shelf compartment)
+            self._move_away(PICK_RETREATS, checker, f"pick {name}: retreat")
         # The object has left its place: forget its points in the map.
         self.memory.cloud = remove_cylinder(self.memory.cloud, T_obj[:2, 3], model.footprint_radius + 0.015,
                                             (T_obj[2, 3] - 0.01, T_obj[2, 3] + model.height + 0.02))
@@ -267,34 +302,79 @@ class RobotSkills:
     @staticmethod
     def _grasp_at_band(entry, model: ObjectModel) -> np.ndarray:
         """The pick demonstration shifted along the object's axis so that its grasp lands in the middle
-        of this object's grasp band (the demonstrated object's grasp height does not transfer)."""
+        of this object's grasp band (the demonstrated object's grasp height does not transfer), and
+        for a symmetric object sideways and in roll so that the fingers close level about the axis:
+        the parsed grasp's sideways offset (a few mm) and roll (a degree or two) are demonstration
+        error, and the fingers have only millimetres to spare in a tight shelf."""
         T = entry.T_ref_ee.copy()
         lo, hi = model.spec.grasp_band
         T[:, 2, 3] += (lo + hi) / 2 - T[-1, 2, 3]
+        if model.rotationally_symmetric:
+            approach = T[-1, :2, 2] / max(np.linalg.norm(T[-1, :2, 2]), 1e-9)
+            offset = T[-1, :2, 3]
+            T[:, :2, 3] -= offset - approach * float(offset @ approach)
+            # Level the closing axis (the tool's y) too: a parsed roll of a degree or two tilts the
+            # fingers across the whole height of a bottle.
+            z = T[-1, :3, 2]
+            y = np.cross([0.0, 0.0, 1.0], z)
+            if np.linalg.norm(y) > 1e-6:
+                y = y / np.linalg.norm(y) * np.sign(float(y @ T[-1, :3, 1]) or 1.0)
+                R_level = np.column_stack([np.cross(y, z), y, z])
+                T[:, :3, :3] = T[:, :3, :3] @ (T[-1, :3, :3].T @ R_level)
         return T
 
     def _object_motion(self, skill: str, T_base_ref: np.ndarray, attempt: int, release: bool, what: str,
-                       reference: ObjectModel | None = None):
-        """Move the held object along a demonstration's object trajectory in the frame ``T_base_ref``."""
+                       reference: ObjectModel | None = None, reference_name: str | None = None):
+        """Move the held object along a demonstration's object trajectory in the frame ``T_base_ref``
+        (a place's target pose, or the pose of the ``reference`` object named ``reference_name``)."""
         held = self.memory.held
         T_tool_obj = self.memory.T_tool_held
         T_obj_tool = geo.invert(T_tool_obj)
         entry = self.db.get(skill)
         demo = entry.T_ref_obj.copy()
+        obj = self.models[held]
+        T_target = T_base_ref.copy()  # for a place, where the object will stand
+        if obj.rotationally_symmetric:
+            # Its yaw about its own axis is free, and the parsed one arbitrary: in the demonstration
+            # and in our grasp alike, let the object frame's x axis be the gripper's approach axis,
+            # so that the object turns with the wrist as it turned with the hand.
+            demo = hand_yaw(demo, entry.T_ref_ee)
+            z = T_obj_tool[:3, 2]
+            turn = np.arctan2(z[1], z[0])
+            T_obj_tool = geo.transform(geo.rot_z(-turn)) @ T_obj_tool
+            if skill == "place":  # the target is the held object's own pose: same frame change
+                T_base_ref = T_base_ref @ geo.transform(geo.rot_z(turn))
+        if skill == "place":
+            # The demonstrated final pose (a little off the reference after parsing) lands exactly
+            # on the target: a placed object ends where it was asked to stand.
+            T_base_ref = T_base_ref @ geo.invert(demo[-1])
         if skill == "pour" and reference is not None:
-            # Heights do not transfer: keep the demonstrated rim-over-rim geometry for this pair.
+            # Heights do not transfer: keep the demonstrated spout-over-rim geometry for this pair.
             catalogue = load_catalogue()
             demo_ref = catalogue.get(entry.parameters.get("reference_object", ""), reference)
-            demo_obj = catalogue.get(entry.object, self.models[held])
-            demo[:, 2, 3] += (reference.height - demo_ref.height) + (demo_obj.height - self.models[held].height)
+            demo_obj = catalogue.get(entry.object, obj)
+            demo = transfer_pour(demo, demo_obj.height, demo_obj.rim_inner_radius, demo_ref.height,
+                                 obj.height, obj.rim_inner_radius, reference.height)
         # tool poses in the reference frame that move the held object as demonstrated
         T_ref_tool = np.einsum("nij,jk->nik", demo, T_obj_tool)
-        planner = LastInchPlanner(self.robot, self._map(), self.sim.gripper_width(), held=self._held(),
-                                  target=reference, schedule=self._schedule(attempt))
-        plan = planner.plan(self.sim.joint_positions(), T_base_ref, T_ref_tool)
+        tracking = POUR_TRACKING if skill == "pour" else TrackingConfig()
+        # A reference container is checked as its mesh at its estimated pose, not as 2 cm voxels (a
+        # pour passes its rim by a couple of centimetres).
+        cmap = self._map(without=reference_name)
+        planner = LastInchPlanner(self.robot, cmap, self.sim.gripper_width(), held=self._held(),
+                                  target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
+                                  face_base=skill == "pour")
+        above = None
+        if skill == "place":
+            # Set down from above, not from the camera's side: the view of a place near the robot
+            # would start the motion folded against the arm's own base.
+            above = T_base_ref[:3, 3] + np.array([0.0, 0.0, PLACE_FROM_ABOVE])
+        plan = planner.plan(self.sim.joint_positions(), T_base_ref, T_ref_tool, approach_from=above)
+        self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
         if not plan.ok:
             return False, f"{what}: {plan.reason[:300]}"
-        checker = MotionChecker(self.robot, self._map(), self.sim.gripper_width(), self._held())
+        checker = MotionChecker(self.robot, cmap, self.sim.gripper_width(), self._held(),
+                                target=None if reference is None else (reference, T_base_ref))
         for trajectory, part in ((plan.approach, "approach"), (plan.follow, "last inch")):
             ok, why = self._run(trajectory, checker, f"{what}: {part}")
             if not ok:
@@ -304,18 +384,42 @@ class RobotSkills:
         self.sim.open_gripper(min(self.robot.config.gripper.max_width, self.sim.gripper_width() + 0.02))
         placed = self.sim.object(held)
         self.memory.held, self.memory.T_tool_held = None, None
-        self.memory.poses[held] = T_base_ref.copy()
-        T_back = self.sim.tool_pose() @ geo.transform(t=[0.0, 0.0, -0.08])
-        retreat = tool_line(self.ik, self.sim.joint_positions(), T_back)
-        ok, why = self._run(retreat, MotionChecker(self.robot, self._map(without=held), self.sim.gripper_width()),
-                            f"{what}: retreat")
+        self.memory.poses[held] = T_target
+        # It stands there now: an obstacle for what follows, its surface from its mesh.
+        self.memory.cloud = np.vstack([self.memory.cloud, geo.apply(T_target, _surface_points(obj))])
+        checker = MotionChecker(self.robot, self._map(without=held), self.sim.gripper_width())
+        ok, why = self._move_away(RELEASE_RETREATS, checker, f"{what}: retreat")
         if not placed.upright:
             return False, f"{what}: '{held}' toppled when released"
         return ok, why
 
+    def _move_away(self, moves, checker: MotionChecker, what: str) -> tuple[bool, str]:
+        """The first free straight tool motion of ``moves``, (back along the tool axis, up) in m."""
+        q, T_tool = self.sim.joint_positions(), self.sim.tool_pose()
+        reasons = []
+        for back, up in moves:
+            T_away = geo.transform(t=[0.0, 0.0, up]) @ T_tool @ geo.transform(t=[0.0, 0.0, -back])
+            try:
+                line = tool_line(self.ik, q, T_away)
+            except IKError as exc:
+                reasons.append(str(exc))
+                continue
+            problems = validate(line, checker, q)
+            if not problems:
+                return self._run(line, checker, what)
+            reasons.append(problems[0].detail)
+        return False, f"{what}: no free motion: {'; '.join(reasons)[:300]}"
+
     def _surface_pose(self, xy: np.ndarray, location: str) -> np.ndarray:
+        """Where the held object stands at ``xy`` on ``location``. A symmetric object's yaw is free:
+        the one that has the tool point away from the robot's base there (the way the arm reaches
+        most easily); otherwise the object keeps the yaw it has now."""
         yaw = geo.yaw_of((self.sim.tool_pose() @ self.memory.T_tool_held)[:3, :3])
-        return geo.transform(geo.rot_z(yaw), (xy[0], xy[1], self.scene.locations[location].surface_z))
+        z_obj_tool = geo.invert(self.memory.T_tool_held)[:3, 2]  # the tool's axis in the object's frame
+        if self.models[self.memory.held].rotationally_symmetric and np.hypot(*z_obj_tool[:2]) > 1e-6:
+            yaw = np.arctan2(xy[1], xy[0]) - np.arctan2(z_obj_tool[1], z_obj_tool[0])
+        z = self.scene.locations[location].surface_z + RELEASE_HEIGHT
+        return geo.transform(geo.rot_z(yaw), (xy[0], xy[1], z))
 
     def _place(self, action, attempt):
         name, location = action.args[0], action.args[1]
@@ -339,4 +443,4 @@ class RobotSkills:
     def _pour(self, action, attempt):
         source, target = action.args[0], action.args[1]
         return self._object_motion("pour", self.memory.poses[target], attempt, False, f"pour {source} into {target}",
-                                   reference=self.models[target])
+                                   reference=self.models[target], reference_name=target)

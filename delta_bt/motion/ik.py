@@ -58,26 +58,37 @@ class ToolIK:
             self.solver.solve(True)
         self.wrapper.update_kinematics()
         q = np.array([self.wrapper.get_joint(n) for n in self.robot.config.arm_joints])
+        # placo's limit constraint lets a joint overshoot by a hair; the answer must be within them
+        q = np.clip(q, self.robot.lower, self.robot.upper)
         err_t, err_r = geo.pose_distance(self.robot.tool_pose(q), T_base_tool)
         return q, err_t < POSITION_TOLERANCE and err_r < ORIENTATION_TOLERANCE
 
-    def solve(self, T_base_tool: np.ndarray, seed: np.ndarray, iterations: int = 300) -> np.ndarray:
+    def solve(self, T_base_tool: np.ndarray, seed: np.ndarray, iterations: int = 300, accept=None) -> np.ndarray:
         """A configuration (rad) reaching ``T_base_tool``, nearest ``seed`` among those found.
 
+        With ``accept`` (a configuration -> bool, e.g. a collision check), only configurations it
+        accepts are answers: the restarts look for another branch when the seed's is rejected.
+
         Raises:
-            IKError: when neither the seed nor any restart converges.
+            IKError: when neither the seed nor any restart converges (to an accepted configuration).
         """
         q, ok = self._descend(T_base_tool, np.asarray(seed, dtype=float), iterations)
-        if ok:
+        if ok and (accept is None or accept(q)):
             return q
         rng = np.random.default_rng(self.seed)
-        found = []
-        for _ in range(self.restarts):
-            q, ok = self._descend(T_base_tool, rng.uniform(self.robot.lower / 2, self.robot.upper / 2), iterations)
-            if ok:
+        found, rejected = [], 0
+        # The robot's named configurations first (well inside the limits, the arm's usual
+        # branches), then random ones.
+        starts = [self.robot.named(name) for name in self.robot.config.named_configurations]
+        starts += [rng.uniform(self.robot.lower / 2, self.robot.upper / 2) for _ in range(self.restarts)]
+        for start in starts:
+            q, ok = self._descend(T_base_tool, start, iterations)
+            if ok and (accept is None or accept(q)):
                 found.append(q)
+            rejected += bool(ok and accept is not None and not accept(q))
         if not found:
             x, y, z = T_base_tool[:3, 3]
+            why = f", {rejected} rejected" if rejected else ""
             raise IKError(f"no arm configuration reaches the tool pose at ({x:.3f}, {y:.3f}, {z:.3f}) m "
-                          f"(seed and {self.restarts} restarts tried)")
+                          f"(seed, named configurations and {self.restarts} restarts tried{why})")
         return min(found, key=lambda c: float(np.abs(c - seed).sum()))

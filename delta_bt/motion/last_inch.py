@@ -16,12 +16,13 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.corridor import lateral_shift
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.timing import simplify_path, time_parameterize
 from delta_bt.motion.tracking import Tracker, TrackingConfig, TrackingResult
 from delta_bt.motion.validate import validate
-from delta_bt.skills.retarget import facing_yaw, retarget
+from delta_bt.skills.retarget import facing_base, facing_yaw, retarget, straighten
 from delta_bt.types import JointTrajectory
 from delta_bt.world.collision_map import CollisionMap
 from delta_bt.world.objects import ObjectModel
@@ -30,6 +31,8 @@ from delta_bt.world.robot_config import Robot
 #: Joint-space tolerance (rad) when thinning the tracked path before timing it: 0.5 mrad keeps the
 #: timed motion within about 0.5 mm of the tracked one (clearances in a tight shelf are a few mm).
 FOLLOW_SIMPLIFY = 0.0005
+#: Centring the fingers in their corridor keeps at least this (m) between an inner face and the object.
+CORRIDOR_KEEP = 0.002
 
 
 @dataclass(frozen=True)
@@ -95,10 +98,21 @@ class LastInchPlanner:
         follow_map: obstacles for the last inch (the target's own points removed for a grasp);
             defaults to ``cmap``.
         width: gripper opening (m) during the motion.
-        held: held object's model and ``T_tool_object``.
+        held: held object's model and ``T_tool_object``; a motion with one is aligned about the
+            vertical only, so that the object stays as upright as demonstrated.
         target: the manipulated object's mesh model; the last inch is checked against it at its
             estimated pose (precisely, where voxels would be too coarse), and when it is
             rotationally symmetric its yaw is chosen to face the robot.
+        grasp: the demonstration ends in a grasp of ``target``: a symmetric target's yaw makes the
+            final tool axis point along the ray from the base (:func:`facing_base`) rather than
+            the approach come from the current end effector, the last ``straight`` metres (after
+            ``straight_gap`` to turn onto it) run along the grasp axis (:func:`straighten`), and
+            the grasp shifts sideways to centre the open fingers between the obstacles
+            (:func:`delta_bt.motion.corridor.lateral_shift`).
+        face_base: turn a symmetric target so that the final tool axis points along the ray from
+            the base (as for a grasp) rather than the approach come from the current end
+            effector: a pour then rolls the wrist about that axis beside the container. The
+            demonstration is then used as it is around the target, without the alignment.
     """
 
     robot: Robot
@@ -110,6 +124,10 @@ class LastInchPlanner:
     global_config: GlobalPlannerConfig = field(default_factory=GlobalPlannerConfig)
     tracking_config: TrackingConfig = field(default_factory=TrackingConfig)
     schedule: PerturbationSchedule = field(default_factory=PerturbationSchedule)
+    grasp: bool = False
+    face_base: bool = False
+    straight: float = 0.12
+    straight_gap: float = 0.03
 
     def __post_init__(self) -> None:
         follow = self.follow_map if self.follow_map is not None else self.cmap
@@ -118,31 +136,67 @@ class LastInchPlanner:
         self._follow_map = follow
         self.tracker = Tracker(self.robot, follow, self.tracking_config)
 
-    def plan(self, q_current: np.ndarray, T_base_obj: np.ndarray, T_obj_ee: np.ndarray) -> MotionPlan:
-        """Plan the skill whose demonstration is ``T_obj_ee`` (N, 4, 4) for the object at ``T_base_obj``."""
+    def _centred(self, T_base_obj: np.ndarray, T_obj_grasp: np.ndarray) -> np.ndarray:
+        """``T_base_obj`` moved along the grasp's closing axis so that the fingers centre in their corridor."""
+        gripper = self.robot.config.gripper
+        links = {self.robot.model.joints[j].child for j in gripper.finger_joints}
+        fingers = [s for s in self.robot.model.shapes if s.link in links and s.kind == "box"]
+        thickness = max((s.dims[1] for s in fingers), default=0.0)
+        T_grasp = T_base_obj @ T_obj_grasp
+        z_lo, z_hi = gripper.pad_z_range
+        limit = max(0.0, (self.width - 2 * self.target.footprint_radius) / 2 - CORRIDOR_KEEP)
+        shift = lateral_shift(T_grasp, self._follow_map.as_fixtures(), self.width, thickness, gripper.pad_width / 2,
+                              (z_lo - self.straight, z_hi), limit)
+        return geo.transform(t=T_grasp[:3, 1] * shift) @ T_base_obj
+
+    def plan(self, q_current: np.ndarray, T_base_obj: np.ndarray, T_obj_ee: np.ndarray,
+             approach_from: np.ndarray | None = None) -> MotionPlan:
+        """Plan the skill whose demonstration is ``T_obj_ee`` (N, 4, 4) for the object at ``T_base_obj``.
+
+        The demonstration is aligned to start from the direction of the current end effector, or
+        of the point ``approach_from`` (base frame, m) when given."""
         attempts: list[Attempt] = []
         seconds = 0.0
         T_current = self.robot.tool_pose(q_current)
+        if approach_from is not None:
+            T_current = geo.transform(T_current[:3, :3], approach_from)
         symmetric = self.target is not None and self.target.rotationally_symmetric
         # A symmetric object's yaw is free: face the demonstration towards the robot first, so
         # that the yaw perturbations below turn the grasp about the object's axis from there.
-        T_base = facing_yaw(T_base_obj, T_obj_ee, T_current) if symmetric else T_base_obj
+        if symmetric:
+            if self.grasp or self.face_base:
+                T_base = facing_base(T_base_obj, T_obj_ee)
+            else:
+                T_base = facing_yaw(T_base_obj, T_obj_ee, T_current)
+        else:
+            T_base = T_base_obj
+        if self.grasp and self.target is not None:
+            T_base = self._centred(T_base, T_obj_ee[-1])
+        # The global stage avoids the target too, as a mesh at its estimated pose (a grasp's map
+        # has the target's own points removed).
+        checker = self.checker if self.target is None else MotionChecker(
+            self.robot, self.cmap, self.width, self.held, target=(self.target, T_base_obj))
         for offset in self.schedule.offsets():
             dx, dy, dz, dyaw = offset
             T_obj = T_base @ geo.transform(geo.rot_z(dyaw), (dx, dy, dz))
-            waypoints = retarget(T_obj, T_obj_ee, T_current)
+            if self.face_base:  # turned to the robot already: used as demonstrated, not aligned
+                waypoints = np.einsum("ij,njk->nik", T_obj, T_obj_ee)
+            else:
+                waypoints = retarget(T_obj, T_obj_ee, T_current, about_vertical=self.held is not None)
+            if self.grasp:
+                waypoints = straighten(waypoints, self.straight, self.straight_gap)
             try:
-                q_start = self.ik.solve(waypoints[0], q_current)
+                q_start = self.ik.solve(waypoints[0], q_current, accept=checker.valid)
             except IKError as exc:
                 attempts.append(Attempt(offset, "ik", str(exc)))
                 continue
-            path = plan_joint_path(self.checker, q_current, q_start, self.global_config)
+            path = plan_joint_path(checker, q_current, q_start, self.global_config)
             seconds += path.seconds
             if not path.ok:
                 attempts.append(Attempt(offset, "global", path.reason))
                 continue
             approach = time_parameterize(path.path, self.robot.velocity_limits)
-            problems = validate(approach, self.checker, q_current)
+            problems = validate(approach, checker, q_current)
             if problems:
                 attempts.append(Attempt(offset, "validate approach", "; ".join(p.detail for p in problems)))
                 continue

@@ -11,7 +11,8 @@ far from the target a waypoint counts as reached within the loose tolerance (10 
 collision avoidance and joint limits dominate; within ``tighten_distance`` (12 cm, about the
 reach of the open fingers around an object) the tolerance
 shrinks linearly to the tight one (2 mm, 0.5 deg) at the target, where the task weight is also
-raised. Each waypoint reports its tracking error.
+raised. Each waypoint reports its tracking error; with ``every_waypoint`` each must be reached
+within its tolerance (a pour, whose whole path matters), otherwise only the final one.
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ class TrackingConfig:
     margin: float = 0.003
     trigger: float = 0.05
     obstacle_radius: float = 0.35
+    #: Fail as soon as any waypoint is missed (not only the final one): a pour must follow its path.
+    every_waypoint: bool = False
 
 
 @dataclass(frozen=True)
@@ -182,12 +185,14 @@ class Tracker:
                     return self._result(False, reached, pos_err, rot_err, f"waypoint {i}: QP failed ({exc})")
             wrapper.update_kinematics()
             err_p, err_r = geo.pose_distance(wrapper.get_T_world_frame(self.robot.config.tool_frame), T)
-            reached.append([wrapper.get_joint(n) for n in names])
+            # placo's limit constraint lets a joint overshoot by a hair: what is sent stays within them
+            reached.append(np.clip([wrapper.get_joint(n) for n in names], self.robot.lower, self.robot.upper))
             pos_err.append(err_p)
             rot_err.append(err_r)
-            if last and (err_p > tol_p or err_r > tol_r):
+            if (last or cfg.every_waypoint) and (err_p > tol_p or err_r > tol_r):
+                which = "final waypoint" if last else f"waypoint {i}"
                 return self._result(False, reached, pos_err, rot_err,
-                                    f"final waypoint missed by {err_p * 1000:.1f} mm, {np.degrees(err_r):.2f} deg "
+                                    f"{which} missed by {err_p * 1000:.1f} mm, {np.degrees(err_r):.2f} deg "
                                     f"(tolerance {tol_p * 1000:.1f} mm, {np.degrees(tol_r):.2f} deg)")
         return self._result(True, reached, pos_err, rot_err, "")
 

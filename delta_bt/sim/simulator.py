@@ -275,12 +275,15 @@ class KinematicSimulator(RobotInterface):
         target = gripper.max_width if width is None else float(width)
         if not 0.0 <= target <= gripper.max_width:
             raise SimulationError(f"gripper width {target:.4f} m is outside [0, {gripper.max_width}]")
-        if self.state.held is not None:
+        released = self.state.held
+        if released is not None:
             self._release()
         step = self.config.execution.gripper_step
         widths = np.arange(self.state.width, target, step if target > self.state.width else -step)[1:]
         for w in [*widths, target]:
-            contacts = self.contacts(width=float(w))
+            contacts = self.contacts(width=float(w), first_only=False)
+            if target > self.state.width:  # opening fingers move away from what they just let go of
+                contacts = [c for c in contacts if c.body_b != released]
             if contacts:
                 self._event("collision", f"finger '{contacts[0].body_a}' blocked by '{contacts[0].body_b}'")
                 return GripperResult(self.state.width, None,

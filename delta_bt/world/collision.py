@@ -168,7 +168,9 @@ class CollisionWorld:
             self._world.collide(body.obj, data, fcl.defaultCollisionCallback)
             if data.result.is_collision:
                 c = data.result.contacts[0]
-                other = self._names.get(id(c.o1)) or self._names.get(id(c.o2), "?")
+                # fcl orders the pair its own way; a held object's own geometry has a name too
+                names = [self._names.get(id(c.o1)), self._names.get(id(c.o2))]
+                other = next((n for n in names if n is not None and n != body.name), "?")
                 contacts.append(Contact(body.name, other, tuple(float(v) for v in c.pos)))
                 if first_only:
                     return contacts

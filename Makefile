@@ -6,6 +6,10 @@ BIN := $(VENV)/bin
 # a multi-GB CUDA build. Only this install step pins it; the package itself asks for a range.
 TORCH_PIN ?= torch==2.13.0
 STAMP := $(VENV)/.installed
+# Debian's chromium for the viewer's browser test: Playwright (the dev extra) drives this binary and
+# never downloads a browser. Installed only when missing; as root directly, otherwise with sudo.
+CHROMIUM := /usr/bin/chromium
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: demo test lint venv clean
 
@@ -15,7 +19,7 @@ $(STAMP): pyproject.toml Makefile
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet "$(TORCH_PIN)"
-	$(BIN)/python -m pip install --quiet -e ".[dev,bench]"
+	$(BIN)/python -m pip install --quiet -e ".[dev,bench,ray]"
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -24,7 +28,11 @@ demo: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check delta_bt tests
 
-test: lint
+$(CHROMIUM):
+	$(SUDO) apt-get update -qq
+	$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium
+
+test: lint $(CHROMIUM)
 	$(BIN)/python -m pytest -q
 
 clean:

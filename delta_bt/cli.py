@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from delta_bt.errors import ConfigError, DeltaBTError
+from delta_bt.viz import options as viz_options
 
 
 def _scene_show(args: argparse.Namespace) -> int:
@@ -130,7 +131,7 @@ def _compile(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from delta_bt.bt.executive import run_tree
-    from delta_bt.eval.tasks import check
+    from delta_bt.eval.outcome import run_failure
 
     def show(executive) -> None:
         if args.json:
@@ -138,19 +139,12 @@ def _run(args: argparse.Namespace) -> int:
         running = [n.name for n in executive.iterate() if n.status.name == "RUNNING" and not n.children]
         print(f"\r{(running[0] if running else executive.status.name)[:70]:<70}", end="", file=sys.stderr, flush=True)
 
-    result = run_tree(args.tree, args.seed, progress=show, log_path=args.log)
-    failure = None
-    if result.status.name != "SUCCESS":
-        last = result.failed_leaf or result.failure
-        node, _, reason = last.partition(": ")
-        category = "planning" if "replanning failed" in result.failure else "perception" if "lookfor" in last else \
-            "motion" if any(k in last for k in ("global", "tracking", "ik:", "validate")) else "execution"
-        failure = {"node": node, "reason": reason or result.failure, "category": category}
-    else:
-        ok, why = check(result.sim)
-        if not ok:
-            failure = {"node": "task", "reason": why, "category": "spill" if "spilled" in why and "holds" not in why
-                       else "execution"}
+    from delta_bt.viz.commands import watching
+
+    with watching(args) as observer:
+        result = run_tree(args.tree, args.seed, progress=None if args.tui else show, log_path=args.log,
+                          observer=observer)
+    failure = run_failure(result)
     done = failure is None
     report = {"success": done, "task": result.sim.scene.spec.task.family if result.sim.scene.spec.task else None,
               "seed": args.seed, "failure": failure, "duration_s": round(result.seconds, 2),
@@ -161,6 +155,12 @@ def _run(args: argparse.Namespace) -> int:
         print(file=sys.stderr)
         print("SUCCESS" if done else f"FAILED at {failure['node']}: {failure['reason']}")
     return 0 if done else 1
+
+
+def _view(args: argparse.Namespace) -> int:
+    from delta_bt.viz.commands import view
+
+    return view(args)
 
 
 def _explain(args: argparse.Namespace) -> int:
@@ -242,6 +242,7 @@ BENCH_OPTIONS = {
     "perception": ("bench_perception", ("seeds",)),
     "demo": ("bench_demo", ("seed",)),
     "tick": ("bench_tick", ("ticks",)),
+    "viewer": ("bench_viewer", ("ticks",)),
 }
 
 
@@ -312,6 +313,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo_bench.add_argument("--seed", type=int, default=1)
     demo_bench.add_argument("--json", action="store_true", help="print one JSON object")
     demo_bench.set_defaults(func=_bench, bench="demo")
+    viewer_bench = bench_kinds.add_parser("viewer", help="tick-rate cost of an attached live viewer against none")
+    viewer_bench.add_argument("--ticks", type=int, default=200, help="ticks per measured block")
+    viewer_bench.add_argument("--json", action="store_true", help="print one JSON object")
+    viewer_bench.set_defaults(func=_bench, bench="viewer")
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')
@@ -343,7 +348,13 @@ def build_parser() -> argparse.ArgumentParser:
     runp.add_argument("--seed", type=int, default=None, help="scene variation (default: the tree's)")
     runp.add_argument("--log", default=None, help="JSON Lines execution log to write")
     runp.add_argument("--json", action="store_true", help="print one JSON object")
+    viz_options.add_run_options(runp)
     runp.set_defaults(func=_run)
+
+    view = commands.add_parser("view", help="replay an execution log (run --log) in the browser viewer")
+    view.add_argument("log", help="a JSON Lines log written by delta-bt run --log")
+    viz_options.add_serve_options(view)
+    view.set_defaults(func=_view)
 
     why = commands.add_parser("explain", help="replay a written plan and show where it breaks")
     why.add_argument("plan", help="a text file with one action per line, e.g. 1. Pick(cola)")
@@ -380,6 +391,9 @@ def build_parser() -> argparse.ArgumentParser:
     scripted = commands.add_parser("scripted-task", help="run a hand-scripted chemical-lab task in the simulator")
     scripted.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
     scripted.set_defaults(func=_scripted_task)
+    from delta_bt.eval.cli_eval import add_parser as add_eval  # the eval command lives with the evaluation
+
+    add_eval(commands)
     return parser
 
 

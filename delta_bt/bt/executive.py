@@ -16,6 +16,7 @@ from delta_bt.bt.behaviours import STATE, Skill, check_keys
 from delta_bt.bt.compiler import compile_plan
 from delta_bt.bt.replan import ReplanningExecutive
 from delta_bt.bt.robot_skills import RobotSkills
+from delta_bt.bt.snapshot import Snapshotter, log_header
 from delta_bt.errors import ConfigError, PlanningError
 from delta_bt.planning.domain import load_domain
 from delta_bt.planning.problem import problem_from_scene
@@ -50,11 +51,6 @@ def _robot_state(atoms: frozenset) -> RobotState:
     return RobotState(facing=facing, held=held, picked_from=picked, arm_ready=("arm-ready",) in atoms)
 
 
-def _snapshot(root: py_trees.behaviour.Behaviour) -> list[dict]:
-    return [{"id": str(node.id), "name": node.name, "status": node.status.name, "feedback": node.feedback_message}
-            for node in root.iterate()]
-
-
 def _check_objects(tree_file: yaml_io.TreeFile, scene, path: str | Path) -> None:
     """A tree compiled for objects the scene variation does not have cannot run: say so before the
     first tick, rather than let a guard fail on them."""
@@ -72,14 +68,17 @@ def _check_objects(tree_file: yaml_io.TreeFile, scene, path: str | Path) -> None
 
 def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None,
              log_path: str | Path | None = None, depth: str = "sim_learned_stereo", pose: str = "default",
-             collision_checking: bool = True, observer=None) -> RunResult:
+             collision_checking: bool = True, observer=None, replan_options: dict | None = None) -> RunResult:
     """Run the tree file at ``path`` in a simulation of its scene (variation ``seed``).
 
-    With ``log_path``, every tick appends a JSON line (the tree snapshot, the state atoms when
-    they changed), flushed as it goes so an interrupted run leaves a valid log. ``depth`` and
+    With ``log_path``, the log starts with a header line and every tick appends a snapshot line
+    (:mod:`delta_bt.bt.snapshot`; the schema is in the README, "Watching a run"), flushed as it goes
+    so an interrupted run leaves a valid log. ``depth`` and
     ``pose`` name the perception stack's estimators, ``collision_checking=False`` plans without the
     perceived point cloud (baselines and ablations). ``observer(executive, skills, state, tick)``
-    is called after every tick (a viewer); it must return quickly.
+    is called after every tick (a viewer); it must return quickly. ``replan_options`` are the
+    keyword arguments of :func:`plan_instruction` for replanning (``planner``, ``max_iterations``,
+    ``search``; default: the rules planner with the grounded search).
     """
     header = config.read_yaml(path).data
     if not isinstance(header, dict) or "scene" not in header:
@@ -100,7 +99,8 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
 
     def replan(state):
         try:
-            outcome = plan_instruction(instruction, scene, state=_robot_state(state), domain=domain)
+            outcome = plan_instruction(instruction, scene, state=_robot_state(state), domain=domain,
+                                       **(replan_options or {}))
         except PlanningError as exc:
             return None, str(exc)
         return outcome.plan, ""
@@ -118,18 +118,15 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
     executive.setup_with_descendants()
     started, ticks = time.perf_counter(), 0
     log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115 (closed below)
-    last_state = None
+    snapshots = Snapshotter(skills)
+    if log is not None:
+        log.write(json.dumps(log_header(path, instruction, scene, sim.robot)) + "\n")
     try:
         while time.perf_counter() - started < max_seconds:
             executive.tick_once()
             ticks += 1
             if log is not None:
-                state = board.get(STATE)
-                entry = {"tick": ticks, "t": round(time.perf_counter() - started, 4), "tree": _snapshot(executive)}
-                if state != last_state:
-                    entry["state"] = sorted(list(a) for a in state)
-                    last_state = state
-                log.write(json.dumps(entry) + "\n")
+                log.write(json.dumps(snapshots.take(executive, ticks, time.perf_counter() - started)) + "\n")
                 log.flush()
             if progress is not None:
                 progress(executive)

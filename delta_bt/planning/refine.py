@@ -4,6 +4,10 @@ Refinement happens in the paper's two cases: (1) translation errors, fed back as
 ``Failed to create {action} instance: {error}.``; (2) search failures, fed back as the unmet
 preconditions with the partial plan. It iterates until a fully grounded plan comes out or the
 iteration budget (default 10) is spent; every iteration is logged.
+
+For the paper's ablations the search can be left out (``search=False``): the translated skeleton
+is then only validated, action by action, and must be executable as written; with
+``max_iterations=1`` there is no refinement either.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext
 from delta_bt.planning.domain import Atom, Domain, load_domain
 from delta_bt.planning.problem import problem_from_scene
-from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step
+from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step, simulate
 from delta_bt.planning.translator import ReplyFormatError, TranslationError, translate
 from delta_bt.types import GroundAction
 from delta_bt.world.robot_state import RobotState
@@ -58,11 +62,20 @@ class RefinementError(PlanningError):
         super().__init__(message)
 
 
-def search_feedback(domain: Domain, result: SearchResult) -> str:
-    """The message for a failed search: the unmet preconditions and the partial plan."""
+def search_feedback(domain: Domain, result: SearchResult, searched: bool = True) -> str:
+    """The message for a failed search (or, ``searched=False``, a failed validation): the unmet
+    preconditions and the partial plan."""
     partial = " ".join(str(a) for a in result.plan) or "(empty)"
-    return (f"Precondition error: {result.failure.describe(domain)}. No connecting actions satisfy it. "
-            f"Partial plan: {partial}.")
+    searched_text = " No connecting actions satisfy it." if searched else ""
+    return f"Precondition error: {result.failure.describe(domain)}.{searched_text} Partial plan: {partial}."
+
+
+def validate_only(domain: Domain, steps: list[Step], init: frozenset[Atom],
+                  feasibility: Feasibility | None = None) -> SearchResult:
+    """Check ``steps`` as written, inserting nothing (the ablations without plan search)."""
+    plan, final, failure = simulate(domain, steps, init, feasibility)
+    done = tuple(steps[:len(plan)])
+    return SearchResult(done if failure else tuple(steps), tuple(plan), failure, None, 0, final, tuple(steps))
 
 
 def skeleton_goal(domain: Domain, steps: tuple[Step, ...], final: frozenset[Atom]) -> frozenset[Atom]:
@@ -77,16 +90,18 @@ def skeleton_goal(domain: Domain, steps: tuple[Step, ...], final: frozenset[Atom
 
 
 def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_iterations: int = DEFAULT_ITERATIONS,
-                         feasibility: Feasibility | None = None, max_nodes: int | None = None) -> PlanOutcome:
-    """Ask ``backend`` for a skeleton and ground it, refining on errors.
+                         feasibility: Feasibility | None = None, max_nodes: int | None = None,
+                         search: bool = True) -> PlanOutcome:
+    """Ask ``backend`` for a skeleton and ground it, refining on errors (``search=False``: only
+    validate it, as written).
 
     Raises:
         RefinementError: when no iteration produced a grounded plan.
         PlanningError: when the backend itself cannot plan (e.g. the rules parser does not
             understand the instruction, or the endpoint fails).
     """
-    search = GroundedSearch(context.domain, context.problem.objects,
-                            **({"max_nodes": max_nodes} if max_nodes else {}), feasibility=feasibility)
+    grounded = GroundedSearch(context.domain, context.problem.objects,
+                              **({"max_nodes": max_nodes} if max_nodes else {}), feasibility=feasibility)
     feedback: list[str] = []
     rounds: list[Iteration] = []
     last_result: SearchResult | None = None
@@ -115,14 +130,15 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
                 break
             previous_text = proposal.text
             continue
-        result = search.search(steps, context.problem.init)
+        result = (grounded.search(steps, context.problem.init) if search
+                  else validate_only(context.domain, steps, context.problem.init, feasibility))
         last_result = result
         if result.ok:
             rounds.append(Iteration(number, proposal.text, (), time.perf_counter() - started))
             log.info("planning iteration %d: grounded plan of %d actions", number, len(result.plan))
             goal = proposal.goal or skeleton_goal(context.domain, result.steps, result.final_state)
             return PlanOutcome(result.plan, result.steps, tuple(steps), goal, tuple(rounds), result, resolved)
-        feedback = [search_feedback(context.domain, result)]
+        feedback = [search_feedback(context.domain, result, search)]
         rounds.append(Iteration(number, proposal.text, tuple(feedback), time.perf_counter() - started))
         log.info("planning iteration %d: search failed: %s", number, feedback[0])
         if proposal.text == previous_text:  # a backend that repeats itself will not converge
@@ -139,14 +155,14 @@ def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBacke
 
     Args:
         planner: a backend name of :data:`delta_bt.planning.backends.BACKENDS` or a backend.
-        options: ``max_iterations``, ``feasibility``, ``max_nodes``, ``images``, and the backend's
-            own options (``config``, ``replay``).
+        options: ``max_iterations``, ``feasibility``, ``max_nodes``, ``search``, ``images``, and the
+            backend's own options (``config``, ``replay``, ``seed``).
     """
     from delta_bt.planning.backends import make_backend
 
     domain = domain if domain is not None else load_domain()
     state = state if state is not None else RobotState()
-    loop = {k: options.pop(k) for k in ("max_iterations", "feasibility", "max_nodes") if k in options}
+    loop = {k: options.pop(k) for k in ("max_iterations", "feasibility", "max_nodes", "search") if k in options}
     images = tuple(options.pop("images", ()) or ())
     backend = make_backend(planner, **options) if isinstance(planner, str) else planner
     context = PlanningContext(instruction, scene, problem_from_scene(scene, state), domain, state, images)

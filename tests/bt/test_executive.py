@@ -43,8 +43,9 @@ def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
     assert report["failure"]["node"] == "task"
     assert "'cylinder' holds nothing (wanted green)" in report["failure"]["reason"]
     lines = [json.loads(line) for line in log.read_text().splitlines()]
-    assert lines and "tree" in lines[0] and "state" in lines[0]
-    assert {n["status"] for line in lines for n in line["tree"]} >= {"RUNNING", "SUCCESS"}
+    header, snapshots = lines[0], lines[1:]  # the schema: README, "Watching a run"
+    assert header["schema"] == "delta-bt.run-log" and snapshots and "/plan/state" in snapshots[0]["blackboard"]["data"]
+    assert {n["status"] for line in snapshots for n in line["behaviours"].values()} >= {"RUNNING", "SUCCESS"}
 
 
 def test_a_tree_for_objects_the_variation_lacks_is_bad_input(capsys):

@@ -27,8 +27,8 @@ def shelf():
 
 
 def test_registry_feeds_the_choices():
-    assert set(BACKENDS) == {"rules", "openai", "replay"}
-    with pytest.raises(UnknownNameError, match="unknown planner 'gpt'; known: openai, replay, rules"):
+    assert set(BACKENDS) == {"rules", "openai", "replay", "simulated_vlm"}
+    with pytest.raises(UnknownNameError, match="unknown planner 'gpt'; known: openai, replay, rules, simulated_vlm"):
         make_backend("gpt")
 
 

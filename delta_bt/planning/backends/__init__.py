@@ -1,4 +1,5 @@
-"""Planner backends, by name: ``rules`` (offline default), ``openai``, ``replay``."""
+"""Planner backends, by name: ``rules`` (offline default), ``openai``, ``replay`` and
+``simulated_vlm`` (a seeded simulation of a VLM's planning errors, for the evaluation)."""
 
 from __future__ import annotations
 
@@ -29,12 +30,20 @@ def _replay(replay: str | None = None, **_: object) -> PlannerBackend:
     return ReplayBackend(replay)
 
 
+def _simulated_vlm(seed: int | None = None, **_: object) -> PlannerBackend:
+    from delta_bt.planning.backends.simulated_vlm import SimulatedVLMBackend
+
+    return SimulatedVLMBackend(seed if seed is not None else 0)
+
+
 #: name -> factory(**options). Feeds the CLI's choices and the tests.
-BACKENDS: dict[str, Callable[..., PlannerBackend]] = {"rules": _rules, "openai": _openai, "replay": _replay}
+BACKENDS: dict[str, Callable[..., PlannerBackend]] = {"rules": _rules, "openai": _openai, "replay": _replay,
+                                                      "simulated_vlm": _simulated_vlm}
 
 
 def make_backend(name: str, **options: object) -> PlannerBackend:
-    """The backend called ``name``; options: ``config`` (openai), ``replay`` (replay file)."""
+    """The backend called ``name``; options: ``config`` (openai), ``replay`` (replay file),
+    ``seed`` (simulated_vlm)."""
     if name not in BACKENDS:
         raise UnknownNameError("planner", name, list(BACKENDS))
     return BACKENDS[name](**options)

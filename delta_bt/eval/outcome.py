@@ -1,0 +1,60 @@
+"""What a run of a task came to: success, or the failing node, the reason and a failure category.
+
+The category is that of the first cause, the last failing leaf (a failed replanning only adds to
+the reason), following the paper's failure breakdown:
+
+* ``planning``: no plan, replanning found none with no leaf failed, or a guard found the plan's
+  next action not applicable (unmet preconditions);
+* ``perception``: LookFor found no object or no pose;
+* ``execution``: an executed motion collided (the simulator stopped it), or a skill that ran
+  failed otherwise (a grasp that did not hold, an object that toppled);
+* ``motion``: global planning, IK, tracking or pre-execution validation found no motion (nothing
+  was executed);
+* ``spill``: the task check failed with liquid spilled.
+"""
+
+from __future__ import annotations
+
+from delta_bt.eval.tasks import check
+
+CATEGORIES = ("planning", "perception", "motion", "execution", "spill")
+_MOTION_WORDS = ("global", "tracking", "ik:", "validate", "not executed", "no collision-free path",
+                 "no arm configuration", "no free motion", "configuration is invalid")
+#: The simulator's words for an executed trajectory it stopped at a contact.
+_COLLIDED = "collision between"
+
+
+def category_of(node: str, reason: str) -> str:
+    """The category of a failed leaf ``node`` with feedback ``reason``."""
+    leaf = node.rsplit(" / ", 1)[-1]
+    if leaf.startswith("guard "):
+        return "planning"
+    if reason.startswith("lookfor "):
+        return "perception"
+    if _COLLIDED in reason:
+        return "execution"
+    if any(word in reason for word in _MOTION_WORDS):
+        return "motion"
+    return "execution"
+
+
+def run_failure(result) -> dict | None:
+    """``{"node", "reason", "category"}`` for a :class:`delta_bt.bt.executive.RunResult` whose tree
+    failed or whose task check failed; ``None`` when the task succeeded."""
+    if result.status.name != "SUCCESS":
+        if not result.failed_leaf:
+            category = "planning" if "replanning failed" in result.failure else "execution"
+            return {"node": "executive", "reason": result.failure, "category": category}
+        node, _, reason = result.failed_leaf.partition(": ")
+        category = category_of(node, reason)
+        # The executive's summary: "failed after N replan(s)" or "replanning failed: why".
+        if result.failure.startswith("failed after"):
+            reason = f"{result.failure.partition(': ')[0]}: {reason}"
+        elif result.failure:
+            reason = f"{result.failure.partition(' (after:')[0]}; first: {reason}"
+        return {"node": node, "reason": reason, "category": category}
+    ok, why = check(result.sim)
+    if ok:
+        return None
+    spilled = "spilled" in why and "holds" not in why
+    return {"node": "task", "reason": why, "category": "spill" if spilled else "execution"}

@@ -1,0 +1,115 @@
+"""Watching a run live: the browser viewer and the observer that feeds it (and the terminal view).
+
+:class:`Watch` is ``run_tree``'s per-tick observer: it takes one snapshot per tick
+(:class:`delta_bt.bt.snapshot.Snapshotter`) and hands it to each view. :class:`LiveViewer`
+publishes it to the pages (coalesced, :mod:`delta_bt.viz.stream`) and the scene to meshcat
+(:mod:`delta_bt.viz.scene_drawer`); neither waits for a browser.
+"""
+
+from __future__ import annotations
+
+import time
+
+from delta_bt.bt.snapshot import Snapshotter
+from delta_bt.viz.meshcat_process import MeshcatProcess
+from delta_bt.viz.scene_drawer import ScenePublisher, SceneState
+from delta_bt.viz.server import ViewerServer
+from delta_bt.viz.stream import LatestMessage
+
+
+class LiveViewer:
+    """The page of a running tree, on ``host:port`` (127.0.0.1 unless ``allow_remote``).
+
+    Args:
+        host, port, allow_remote: where to serve (port 0 picks a free one).
+        scene: whether to show the 3D scene (starts meshcat's server).
+        title: shown in the page's header (the tree file, the instruction).
+    """
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 0, allow_remote: bool = False, scene: bool = True,
+                 title: str = "") -> None:
+        self.stream = LatestMessage()
+        self.info = {"mode": "live", "title": title, "meshcat_port": None}
+        self.server = ViewerServer(self.stream, self.info, host, port, allow_remote)
+        self.meshcat = MeshcatProcess(host, allow_remote) if scene else None
+        self.publisher: ScenePublisher | None = None
+        self._scene = SceneState()
+
+    def start(self) -> LiveViewer:
+        """Start the page's server and meshcat's (if the scene is shown)."""
+        self.publisher = start_servers(self.server, self.meshcat, self.info)
+        return self
+
+    @property
+    def url(self) -> str:
+        return self.server.url
+
+    def attach(self, skills) -> None:
+        """The run's skills are known (its first tick): draw its scene."""
+        if self.publisher is not None and skills is not None:
+            self.publisher.set_scene(skills.sim.scene, skills.sim.robot)
+
+    def show(self, snapshot: dict) -> None:
+        """Publish one tick's snapshot: the scene's geometry goes to meshcat, the rest to the pages."""
+        scene = snapshot.get("scene")
+        if scene is not None:
+            if self.publisher is not None:
+                self._scene.merge(scene, snapshot["tick"])
+                self.publisher.submit(self._scene.copy())
+            if "geometry" in scene:
+                snapshot = snapshot | {"scene": {k: v for k, v in scene.items() if k != "geometry"}}
+        self.stream.publish(snapshot)
+
+    def close(self, linger: float = 0.0, drain: float = 2.0) -> None:
+        """Keep serving ``linger`` s, end the stream (pages get up to ``drain`` s for the last
+        snapshot), draw the final scene, stop both servers."""
+        if linger > 0:
+            time.sleep(linger)
+        stop_servers(self.server, self.publisher, self.meshcat, drain)
+
+
+def start_servers(server: ViewerServer, meshcat: MeshcatProcess | None, info: dict) -> ScenePublisher | None:
+    """Start the page's ``server`` and ``meshcat``'s (if any; its port goes into ``info``);
+    returns the publisher that draws into meshcat."""
+    server.start()
+    if meshcat is None:
+        return None
+    try:
+        meshcat.start()
+    except BaseException:
+        server.close(0.0)
+        raise
+    info["meshcat_port"] = meshcat.web_port
+    return ScenePublisher(meshcat.zmq_url)
+
+
+def stop_servers(server: ViewerServer, publisher: ScenePublisher | None, meshcat: MeshcatProcess | None,
+                 drain: float) -> None:
+    """Draw the last scene and give pages up to ``drain`` s for the last snapshot, then stop all."""
+    if publisher is not None:
+        publisher.flush(drain)
+    server.close(drain)
+    if publisher is not None:
+        publisher.close()
+    if meshcat is not None:
+        meshcat.stop()
+
+
+class Watch:
+    """``run_tree``'s observer: one snapshot per tick, shown by each view (``attach(skills)``,
+    ``show(snapshot)``)."""
+
+    def __init__(self, *views) -> None:
+        self.views = views
+        self.snapshots: Snapshotter | None = None
+        self._started = 0.0
+
+    def __call__(self, executive, skills, state, tick: int) -> None:
+        if self.snapshots is None:
+            self.snapshots = Snapshotter(skills)
+            self._started = time.perf_counter()
+            for view in self.views:
+                view.attach(skills)
+        snapshot = self.snapshots.take(executive, tick, time.perf_counter() - self._started)
+        for view in self.views:
+            view.show(snapshot)

@@ -1,0 +1,103 @@
+"""A simulated run's terminal view and execution log, and the log read back for replay."""
+
+import contextlib
+import io
+import json
+
+import pytest
+
+from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA
+from delta_bt.cli import main
+from delta_bt.viz.replay import Replay, RunLog
+
+
+@pytest.fixture(scope="module")
+def cli_run(short_tree, tmp_path_factory):
+    """``delta-bt run TREE --tui --log LOG`` (stderr is not a terminal: plain frames)."""
+    log = tmp_path_factory.mktemp("run") / "run.jsonl"
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(["run", str(short_tree), "--tui", "--log", str(log)])
+    return code, err.getvalue(), log
+
+
+def test_the_terminal_view_shows_the_tree_with_statuses(cli_run):
+    code, err, _ = cli_run
+    assert code == 1  # the tree succeeds; looking is not the chemical-lab task
+    frames = err.split("\n\n")
+    assert len(frames) >= 2
+    assert frames[0].startswith("RUNNING") and "▶ skill (face lab_area home)" in frames[0]
+    final = [f for f in frames if f.startswith("SUCCESS")][-1]
+    assert "✔ (face lab_area home)" in final and "✔ (lookfor blue_beaker lab_area)" in final
+    assert "\x1b[" not in err  # no cursor movement or colour when stderr is not a terminal
+
+
+def test_the_log_has_a_header_and_a_snapshot_per_tick_with_the_scene(cli_run):
+    _, _, log = cli_run
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    header, snapshots = lines[0], lines[1:]
+    assert header["schema"] == LOG_SCHEMA and header["scene"]["name"] == "chemical_lab"
+    assert [s["tick"] for s in snapshots] == list(range(1, len(snapshots) + 1))
+    assert snapshots[-1]["status"] == "SUCCESS"
+    scene = snapshots[-1]["scene"]
+    assert len(scene["q"]) == len(header["robot"]["joints"])
+    assert "blue_beaker" in scene["estimated"] and "blue_beaker" in scene["objects"]
+    carried = {layer for s in snapshots for layer in s["scene"].get("geometry", {})}
+    assert carried == set(GEOMETRY_LAYERS)  # the first snapshot carries every layer
+    # A layer is carried again when it changes (the face's path may already be in the first).
+    carried = [s["scene"]["geometry"] for s in snapshots if "geometry" in s["scene"]]
+    assert len(carried) >= 2 and any(g.get("cloud") for g in carried) and any(g.get("path") for g in carried)
+
+
+def test_a_log_read_back_gives_the_timeline_and_the_scene_at_any_snapshot(cli_run):
+    _, _, path = cli_run
+    log = RunLog(path)
+    assert len(log) == len(path.read_text().splitlines()) - 1 and not log.truncated
+    assert log.timeline[-1]["status"] == "SUCCESS"
+    last = log.scene_at(len(log) - 1)
+    # Every layer comes from the last snapshot up to the end that carried it.
+    for layer, lines in log.layer_lines.items():
+        assert last.layers[layer][0] == lines[-1]
+    snapshot = Replay(log).seek(len(log) - 1)
+    assert snapshot["status"] == "SUCCESS" and "geometry" not in snapshot["scene"]
+
+
+def test_a_log_cut_off_mid_line_replays_up_to_the_cut(cli_run, tmp_path):
+    _, _, path = cli_run
+    text = path.read_text()
+    cut = tmp_path / "cut.jsonl"
+    cut.write_text(text[: text.rindex("\n", 0, len(text) - 1) + 40])  # 40 characters into the last line
+    log = RunLog(cut)
+    assert log.truncated and len(log) == len(text.splitlines()) - 2
+
+
+def test_the_failures_of_a_log_are_marked_on_its_timeline(failure_log):
+    log = RunLog(failure_log)
+    failed = [e for e in log.timeline if e["failed"]]
+    assert failed and all(names == [f"skill {e['action']}"] for e in failed for names in [e["failed"]])
+    assert all("lookfor" in e["action"] for e in failed)
+    assert log.timeline[-1]["status"] == "SUCCESS" and log.scene_at(0) is None
+
+
+@pytest.mark.parametrize(("text", "where", "what"), [
+    ("", ":1", "the log is empty"),
+    ('{"schema": "something else"}\n', ":1: key 'schema'", "not an execution log"),
+    ("HEADER\n{not json}\n", ":2", "not JSON"),
+    ('HEADER\n{"schema": "delta-bt.snapshot", "tick": 1}\n', ":2: key 't'", "missing; a snapshot has tick, t"),
+    ('HEADER\n{"schema": "delta-bt.snapshot", "tick": 1, "t": 0, "root": "1", "status": "RUNNING", '
+     '"behaviours": {"1": {"name": "x", "status": "DONE", "children": []}}}\n', ":2: key 'behaviours.1'",
+     "SUCCESS, FAILURE, RUNNING, INVALID"),
+    ("HEADER\n", ":2", "no snapshot"),
+])
+def test_view_of_a_bad_log_is_bad_input_naming_the_line(tmp_path, capsys, text, where, what):
+    header = json.dumps({"schema": LOG_SCHEMA, "version": 1, "scene": None})
+    log = tmp_path / "bad.jsonl"
+    log.write_text(text.replace("HEADER", header))
+    assert main(["view", str(log), "--port", "0"]) == 2
+    err = capsys.readouterr().err
+    assert f"{log}{where}" in err and what in err and "Watching a run" in err and "Traceback" not in err
+
+
+def test_view_of_a_missing_log_is_bad_input(tmp_path, capsys):
+    assert main(["view", str(tmp_path / "nothing.jsonl")]) == 2
+    assert "cannot read the log" in capsys.readouterr().err

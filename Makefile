@@ -22,8 +22,12 @@ $(STAMP): pyproject.toml Makefile
 	$(BIN)/python -m pip install --quiet -e ".[dev,bench,ray]"
 	touch $(STAMP)
 
+# A whole task in the simulator: the paper's chemical-lab instruction compiled into a behaviour
+# tree, then run (perception, retargeted demonstrations, motion planning, replanning).
 demo: $(STAMP)
-	$(BIN)/delta-bt scripted-task
+	mkdir -p build
+	$(BIN)/delta-bt compile "Can you make green liquid in the cylinder?" --scene config/scenes/chemical_lab.yaml -o build/demo_tree.yaml
+	$(BIN)/delta-bt run build/demo_tree.yaml
 
 lint: $(STAMP)
 	$(BIN)/ruff check delta_bt tests

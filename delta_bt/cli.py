@@ -133,11 +133,16 @@ def _run(args: argparse.Namespace) -> int:
     from delta_bt.bt.executive import run_tree
     from delta_bt.eval.outcome import run_failure
 
-    def show(executive) -> None:
-        if args.json:
-            return
+    shown = [""]
+
+    def show(executive) -> None:  # the running action, redrawn in place (a line each when not a terminal)
         running = [n.name for n in executive.iterate() if n.status.name == "RUNNING" and not n.children]
-        print(f"\r{(running[0] if running else executive.status.name)[:70]:<70}", end="", file=sys.stderr, flush=True)
+        label = running[0][:70] if running else ""
+        if args.json or not label or label == shown[0]:
+            return
+        shown[0] = label
+        end = "" if sys.stderr.isatty() else "\n"
+        print(f"\r{label:<70}" if end == "" else label, end=end, file=sys.stderr, flush=True)
 
     from delta_bt.viz.commands import watching
 
@@ -152,7 +157,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report))
     else:
-        print(file=sys.stderr)
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
         print("SUCCESS" if done else f"FAILED at {failure['node']}: {failure['reason']}")
     return 0 if done else 1
 

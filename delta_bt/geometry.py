@@ -192,9 +192,14 @@ def interpolate(T0: np.ndarray, T1: np.ndarray, s: float) -> np.ndarray:
 
 
 def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> float:
-    """Geodesic angle (rad) between two rotations."""
-    cos_angle = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cos_angle, -1.0, 1.0)))
+    """Geodesic angle (rad) between two rotations.
+
+    From both the sine and the cosine of the angle: ``arccos`` of the trace alone turns a rounding
+    error of 1e-6 in a stored rotation into an angle of a milliradian near zero."""
+    M = R_a.T @ R_b
+    sine = 0.5 * float(np.linalg.norm([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]]))
+    cosine = 0.5 * (float(np.trace(M)) - 1.0)
+    return float(np.arctan2(sine, cosine))
 
 
 def pose_distance(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:

@@ -99,7 +99,7 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
 
     def replan(state):
         try:
-            outcome = plan_instruction(instruction, scene, state=_robot_state(state), domain=domain,
+            outcome = plan_instruction(instruction, scene, state=_robot_state(state), domain=domain, init=state,
                                        **(replan_options or {}))
         except PlanningError as exc:
             return None, str(exc)

@@ -13,6 +13,9 @@ into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
 * ``pour(s, d)``: the pour demonstration's object motion relative to the container;
 * ``initpose()``: back to the home configuration.
 
+The skills with an object in the gripper (place, place back, place in front, pour) are in
+:mod:`delta_bt.bt.carry_skills`.
+
 Every trajectory is validated before it is sent to the robot (:mod:`delta_bt.motion.validate`).
 """
 
@@ -24,26 +27,25 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from delta_bt import geometry as geo
+from delta_bt.bt.carry_skills import CarrySkills
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
-from delta_bt.motion.tracking import TrackingConfig
 from delta_bt.motion.validate import validate
 from delta_bt.perception.depth import make_depth_estimator
 from delta_bt.perception.lookfor import look_for
 from delta_bt.perception.pose import make_pose_estimator
 from delta_bt.perception.segmentation import OracleSegmenter
-from delta_bt.skills.retarget import hand_yaw, transfer_pour
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
 from delta_bt.world.collision_map import build_map, remove_cylinder
-from delta_bt.world.objects import ObjectModel, load_catalogue
+from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
 from delta_bt.world.robot_state import HOME
-from delta_bt.world.scene import Scene
+from delta_bt.world.scene import Fixture, Scene
 
 #: Views: the camera looks at a location from this far back (m, horizontally towards the robot) and up.
 VIEW_BACK, VIEW_UP = 0.3, 0.3
@@ -51,31 +53,15 @@ VIEW_BACK, VIEW_UP = 0.3, 0.3
 #: last-inch tracking tolerance (2 mm) and ten times the median pose error. The 10 mm fingers must
 #: also fit between the object and a tight shelf's divider (12.5-19.5 mm).
 GRASP_CLEARANCE = 0.008
-#: A placed object is released this far (m) above its support: touching it would be a collision, and
-#: the simulator lets objects drop from up to 15 mm.
-RELEASE_HEIGHT = 0.004
-#: A place's demonstration is aligned to come from this far (m) above the target.
-PLACE_FROM_ABOVE = 0.3
 #: Straight tool motions tried in turn, (back along the tool axis, up) in m, the first free one is
-#: made: the lift after a grasp (as high as a shelf board above allows), then back out of a
-#: compartment when there is room, and the retreat after a release.
+#: made (:meth:`RobotSkills._move_away`): the lift after a grasp (as high as a shelf board above
+#: allows), then back out of a compartment when there is room.
 LIFTS = ((0.0, 0.05), (0.0, 0.03), (0.0, 0.015))
 PICK_RETREATS = ((0.12, 0.0), (0.06, 0.0))
-RELEASE_RETREATS = ((0.08, 0.0), (0.06, 0.04), (0.04, 0.08))
-#: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
-#: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
-POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
-                               iterations_per_waypoint=80)
 #: Points within this distance (m) of the tool or the wrist are the robot's own gripper.
 SELF_RADIUS = 0.09
 #: Cloud points within this distance (m) of a known fixture belong to it (3 sigma of the depth noise).
 FIXTURE_TOLERANCE = 0.012
-
-
-def _surface_points(model: ObjectModel) -> np.ndarray:
-    """Points on the object's surface (its canonical frame): the mesh's vertices and face centres."""
-    mesh = model.mesh
-    return np.vstack([mesh.vertices, mesh.triangles_center])
 
 
 @dataclass
@@ -89,7 +75,7 @@ class Memory:
     picked_from: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-class RobotSkills:
+class RobotSkills(CarrySkills):
     """Skills on a robot and camera (here the simulator's), for a scene's environment.
 
     Args:
@@ -124,13 +110,22 @@ class RobotSkills:
 
     # -- helpers -------------------------------------------------------------------------------
     def _map(self, without: str | None = None):
+        """The collision map: the known fixtures, each object the robot has located as its hull (a
+        cylinder of its widest radius, where 2 cm voxels would close the gaps between bottles) and
+        voxels of the other points seen. ``without`` (a grasp's target, a pour's container) is left
+        out altogether: the planners check it as its mesh."""
+        fixtures = list(self.scene.fixtures.values())
         cloud = self._unknown(self.memory.cloud) if self.collision_checking else np.zeros((0, 3))
-        if without is not None and without in self.memory.poses:
-            model = self.models[without]
-            T = self.memory.poses[without]
-            cloud = remove_cylinder(cloud, T[:2, 3], model.footprint_radius + 0.015,
+        for name, T in self.memory.poses.items() if self.collision_checking else ():
+            model = self.models[name]
+            apart = name in (without, self.memory.held)  # not an obstacle here
+            cloud = remove_cylinder(cloud, T[:2, 3], model.footprint_radius + (0.015 if apart else FIXTURE_TOLERANCE),
                                     (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02))
-        self.last_map = build_map(cloud, 0.02, tuple(self.scene.fixtures.values()))
+            if not apart:
+                fixtures.append(Fixture(f"object/{name}", "cylinder", (model.footprint_radius, model.height),
+                                        T @ geo.transform(t=[0.0, 0.0, model.height / 2]), (0.6, 0.6, 0.9, 0.5),
+                                        False))
+        self.last_map = build_map(cloud, 0.02, tuple(fixtures))
         return self.last_map
 
     def _unknown(self, cloud: np.ndarray) -> np.ndarray:
@@ -323,76 +318,6 @@ class RobotSkills:
                 T[:, :3, :3] = T[:, :3, :3] @ (T[-1, :3, :3].T @ R_level)
         return T
 
-    def _object_motion(self, skill: str, T_base_ref: np.ndarray, attempt: int, release: bool, what: str,
-                       reference: ObjectModel | None = None, reference_name: str | None = None):
-        """Move the held object along a demonstration's object trajectory in the frame ``T_base_ref``
-        (a place's target pose, or the pose of the ``reference`` object named ``reference_name``)."""
-        held = self.memory.held
-        T_tool_obj = self.memory.T_tool_held
-        T_obj_tool = geo.invert(T_tool_obj)
-        entry = self.db.get(skill)
-        demo = entry.T_ref_obj.copy()
-        obj = self.models[held]
-        T_target = T_base_ref.copy()  # for a place, where the object will stand
-        if obj.rotationally_symmetric:
-            # Its yaw about its own axis is free, and the parsed one arbitrary: in the demonstration
-            # and in our grasp alike, let the object frame's x axis be the gripper's approach axis,
-            # so that the object turns with the wrist as it turned with the hand.
-            demo = hand_yaw(demo, entry.T_ref_ee)
-            z = T_obj_tool[:3, 2]
-            turn = np.arctan2(z[1], z[0])
-            T_obj_tool = geo.transform(geo.rot_z(-turn)) @ T_obj_tool
-            if skill == "place":  # the target is the held object's own pose: same frame change
-                T_base_ref = T_base_ref @ geo.transform(geo.rot_z(turn))
-        if skill == "place":
-            # The demonstrated final pose (a little off the reference after parsing) lands exactly
-            # on the target: a placed object ends where it was asked to stand.
-            T_base_ref = T_base_ref @ geo.invert(demo[-1])
-        if skill == "pour" and reference is not None:
-            # Heights do not transfer: keep the demonstrated spout-over-rim geometry for this pair.
-            catalogue = load_catalogue()
-            demo_ref = catalogue.get(entry.parameters.get("reference_object", ""), reference)
-            demo_obj = catalogue.get(entry.object, obj)
-            demo = transfer_pour(demo, demo_obj.height, demo_obj.rim_inner_radius, demo_ref.height,
-                                 obj.height, obj.rim_inner_radius, reference.height)
-        # tool poses in the reference frame that move the held object as demonstrated
-        T_ref_tool = np.einsum("nij,jk->nik", demo, T_obj_tool)
-        tracking = POUR_TRACKING if skill == "pour" else TrackingConfig()
-        # A reference container is checked as its mesh at its estimated pose, not as 2 cm voxels (a
-        # pour passes its rim by a couple of centimetres).
-        cmap = self._map(without=reference_name)
-        planner = LastInchPlanner(self.robot, cmap, self.sim.gripper_width(), held=self._held(),
-                                  target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
-                                  face_base=skill == "pour")
-        above = None
-        if skill == "place":
-            # Set down from above, not from the camera's side: the view of a place near the robot
-            # would start the motion folded against the arm's own base.
-            above = T_base_ref[:3, 3] + np.array([0.0, 0.0, PLACE_FROM_ABOVE])
-        plan = planner.plan(self.sim.joint_positions(), T_base_ref, T_ref_tool, approach_from=above)
-        self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
-        if not plan.ok:
-            return False, f"{what}: {plan.reason[:300]}"
-        checker = MotionChecker(self.robot, cmap, self.sim.gripper_width(), self._held(),
-                                target=None if reference is None else (reference, T_base_ref))
-        for trajectory, part in ((plan.approach, "approach"), (plan.follow, "last inch")):
-            ok, why = self._run(trajectory, checker, f"{what}: {part}")
-            if not ok:
-                return False, why
-        if not release:
-            return True, ""
-        self.sim.open_gripper(min(self.robot.config.gripper.max_width, self.sim.gripper_width() + 0.02))
-        placed = self.sim.object(held)
-        self.memory.held, self.memory.T_tool_held = None, None
-        self.memory.poses[held] = T_target
-        # It stands there now: an obstacle for what follows, its surface from its mesh.
-        self.memory.cloud = np.vstack([self.memory.cloud, geo.apply(T_target, _surface_points(obj))])
-        checker = MotionChecker(self.robot, self._map(without=held), self.sim.gripper_width())
-        ok, why = self._move_away(RELEASE_RETREATS, checker, f"{what}: retreat")
-        if not placed.upright:
-            return False, f"{what}: '{held}' toppled when released"
-        return ok, why
-
     def _move_away(self, moves, checker: MotionChecker, what: str) -> tuple[bool, str]:
         """The first free straight tool motion of ``moves``, (back along the tool axis, up) in m."""
         q, T_tool = self.sim.joint_positions(), self.sim.tool_pose()
@@ -409,38 +334,3 @@ class RobotSkills:
                 return self._run(line, checker, what)
             reasons.append(problems[0].detail)
         return False, f"{what}: no free motion: {'; '.join(reasons)[:300]}"
-
-    def _surface_pose(self, xy: np.ndarray, location: str) -> np.ndarray:
-        """Where the held object stands at ``xy`` on ``location``. A symmetric object's yaw is free:
-        the one that has the tool point away from the robot's base there (the way the arm reaches
-        most easily); otherwise the object keeps the yaw it has now."""
-        yaw = geo.yaw_of((self.sim.tool_pose() @ self.memory.T_tool_held)[:3, :3])
-        z_obj_tool = geo.invert(self.memory.T_tool_held)[:3, 2]  # the tool's axis in the object's frame
-        if self.models[self.memory.held].rotationally_symmetric and np.hypot(*z_obj_tool[:2]) > 1e-6:
-            yaw = np.arctan2(xy[1], xy[0]) - np.arctan2(z_obj_tool[1], z_obj_tool[0])
-        z = self.scene.locations[location].surface_z + RELEASE_HEIGHT
-        return geo.transform(geo.rot_z(yaw), (xy[0], xy[1], z))
-
-    def _place(self, action, attempt):
-        name, location = action.args[0], action.args[1]
-        loc = self.scene.locations[location]
-        return self._object_motion("place", self._surface_pose(np.array(loc.center), location), attempt, True,
-                                   f"place {name} on {location}")
-
-    def _placeback(self, action, attempt):
-        name = action.args[0]
-        return self._object_motion("place", self.memory.picked_from[name], attempt, True, f"place {name} back")
-
-    def _placeinfront(self, action, attempt):
-        name, ref, location = action.args[0], action.args[1], action.args[2]
-        T_ref = self.memory.poses[ref]
-        gap = self.models[ref].footprint_radius + self.models[name].footprint_radius + 0.015
-        toward = -T_ref[:2, 3] / np.linalg.norm(T_ref[:2, 3])  # towards the robot
-        xy = T_ref[:2, 3] + toward * gap
-        return self._object_motion("place", self._surface_pose(xy, location), attempt, True,
-                                   f"place {name} in front of {ref}")
-
-    def _pour(self, action, attempt):
-        source, target = action.args[0], action.args[1]
-        return self._object_motion("pour", self.memory.poses[target], attempt, False, f"pour {source} into {target}",
-                                   reference=self.models[target], reference_name=target)

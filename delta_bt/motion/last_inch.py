@@ -31,6 +31,9 @@ from delta_bt.world.robot_config import Robot
 #: Joint-space tolerance (rad) when thinning the tracked path before timing it: 0.5 mrad keeps the
 #: timed motion within about 0.5 mm of the tracked one (clearances in a tight shelf are a few mm).
 FOLLOW_SIMPLIFY = 0.0005
+#: Other sides (rad, about the object's axis from facing the base) a grasp of a symmetric object is
+#: tried from when every perturbation of the first fails.
+GRASP_TURNS = tuple(np.radians([30.0, -30.0, 60.0, -60.0]))
 #: Centring the fingers in their corridor keeps at least this (m) between an inner face and the object.
 CORRIDOR_KEEP = 0.002
 
@@ -170,15 +173,22 @@ class LastInchPlanner:
                 T_base = facing_yaw(T_base_obj, T_obj_ee, T_current)
         else:
             T_base = T_base_obj
-        if self.grasp and self.target is not None:
-            T_base = self._centred(T_base, T_obj_ee[-1])
+        # Every perturbation about that, then (a grasp of a symmetric object) the same grasp from
+        # other sides, unperturbed: a neighbour may stand in the way of the first.
+        sides = [(T_base, self.schedule.offsets(), True)]
+        if self.grasp and symmetric:
+            sides += [(T_base @ geo.transform(geo.rot_z(turn)), [(0.0, 0.0, 0.0, float(turn))], False)
+                      for turn in GRASP_TURNS]
+        tries = []
+        for T_side, offsets, perturb in sides:
+            if self.grasp and self.target is not None:
+                T_side = self._centred(T_side, T_obj_ee[-1])
+            tries += [(T_side @ geo.transform(geo.rot_z(o[3]), o[:3]) if perturb else T_side, o) for o in offsets]
         # The global stage avoids the target too, as a mesh at its estimated pose (a grasp's map
         # has the target's own points removed).
         checker = self.checker if self.target is None else MotionChecker(
             self.robot, self.cmap, self.width, self.held, target=(self.target, T_base_obj))
-        for offset in self.schedule.offsets():
-            dx, dy, dz, dyaw = offset
-            T_obj = T_base @ geo.transform(geo.rot_z(dyaw), (dx, dy, dz))
+        for T_obj, offset in tries:
             if self.face_base:  # turned to the robot already: used as demonstrated, not aligned
                 waypoints = np.einsum("ij,njk->nik", T_obj, T_obj_ee)
             else:

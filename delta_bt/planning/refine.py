@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext
 from delta_bt.planning.domain import Atom, Domain, load_domain
-from delta_bt.planning.problem import problem_from_scene
+from delta_bt.planning.problem import Problem, problem_from_scene
 from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step, simulate
-from delta_bt.planning.translator import ReplyFormatError, TranslationError, translate
+from delta_bt.planning.translator import ReplyFormatError, TranslationError, parse_reply, translate
 from delta_bt.types import GroundAction
 from delta_bt.world.robot_state import RobotState
 from delta_bt.world.scene import Scene
@@ -150,11 +150,14 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
 
 
 def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBackend = "rules",
-                     state: RobotState | None = None, domain: Domain | None = None, **options: object) -> PlanOutcome:
+                     state: RobotState | None = None, domain: Domain | None = None,
+                     init: frozenset[Atom] | None = None, **options: object) -> PlanOutcome:
     """Plan ``instruction`` in ``scene`` from ``state`` (default: the initial robot state).
 
     Args:
         planner: a backend name of :data:`delta_bt.planning.backends.BACKENDS` or a backend.
+        init: the believed state atoms to plan from (replanning mid-task: where the objects are
+            now), instead of the scene's initial state.
         options: ``max_iterations``, ``feasibility``, ``max_nodes``, ``search``, ``images``, and the
             backend's own options (``config``, ``replay``, ``seed``).
     """
@@ -165,5 +168,37 @@ def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBacke
     loop = {k: options.pop(k) for k in ("max_iterations", "feasibility", "max_nodes", "search") if k in options}
     images = tuple(options.pop("images", ()) or ())
     backend = make_backend(planner, **options) if isinstance(planner, str) else planner
-    context = PlanningContext(instruction, scene, problem_from_scene(scene, state), domain, state, images)
-    return plan_with_refinement(context, backend, **loop)
+    problem = problem_from_scene(scene, state)
+    if init is not None:
+        problem = Problem(problem.name, problem.items, problem.locations, frozenset(init), problem.goal)
+    context = PlanningContext(instruction, scene, problem, domain, state, images)
+    try:
+        return plan_with_refinement(context, backend, **loop)
+    except RefinementError as exc:
+        if init is None or not loop.get("search", True):
+            raise
+        resumed = _resume(context, exc, loop.get("max_nodes"))
+        if resumed is None:
+            raise
+        return resumed
+
+
+def _resume(context: PlanningContext, error: RefinementError, max_nodes: int | None) -> PlanOutcome | None:
+    """Mid-task, the instruction's skeleton may start with steps already done (the bottle already
+    on the shelf): the grounded plan of the shortest tail of the last skeleton that works from the
+    believed state, or None."""
+    last = next((r.proposal for r in reversed(error.iterations) if r.proposal), "")
+    if not last:
+        return None
+    try:
+        steps, resolved = translate(context.domain, context.problem, parse_reply(last))
+    except (TranslationError, PlanningError):
+        return None
+    grounded = GroundedSearch(context.domain, context.problem.objects,
+                              **({"max_nodes": max_nodes} if max_nodes else {}))
+    for k in range(1, len(steps)):
+        result = grounded.search(steps[k:], context.problem.init)
+        if result.ok:
+            goal = skeleton_goal(context.domain, result.steps, result.final_state)
+            return PlanOutcome(result.plan, result.steps, tuple(steps[k:]), goal, error.iterations, result, resolved)
+    return None

@@ -171,7 +171,16 @@ class RulesBackend(PlannerBackend):
     def _row(self, context: PlanningContext, objs: str, src: str, dst: str) -> tuple[list, list]:
         source, target = self._location(context, src), self._location(context, dst)
         names = self._items(context, objs, source)
-        steps = [RawStep("Pick", (names[0],)), RawStep("Place", (names[0], target))]
+        try:  # a row already begun (replanning mid-task) goes on from its front
+            placed = self._items(context, objs, target)
+        except PlanningError:
+            placed = []
+        behind = {a[2] for a in context.problem.init if a[0] == "in-front-of"}
+        front = next((n for n in placed if n not in behind), None)
+        if front is None:
+            steps = [RawStep("Pick", (names[0],)), RawStep("Place", (names[0], target))]
+        else:
+            steps = [RawStep("Pick", (names[0],)), RawStep("PlaceInFront", (names[0], front))]
         goal: list[Atom] = [("at", names[0], target)]
         for previous, name in itertools.pairwise(names):
             steps += [RawStep("Pick", (name,)), RawStep("PlaceInFront", (name, previous))]

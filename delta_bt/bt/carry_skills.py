@@ -1,0 +1,156 @@
+"""The skills with an object in the gripper: place, place back, place in front, pour.
+
+A mixin of :class:`delta_bt.bt.robot_skills.RobotSkills` (its map, held object, motion runner and
+perturbation schedule): the demonstration's object trajectory, retargeted to the target pose with
+the robot's actual grasp, then released (a place) or not (a pour).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from delta_bt import geometry as geo
+from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.last_inch import LastInchPlanner
+from delta_bt.motion.tracking import TrackingConfig
+from delta_bt.skills.placing import KEEP, back_spot, depth_axis, enter_under, headroom
+from delta_bt.skills.retarget import hand_yaw, transfer_pour
+from delta_bt.world.objects import ObjectModel, load_catalogue
+
+#: A placed object is released this far (m) above its support: touching it would be a collision, and
+#: the simulator lets objects drop from up to 15 mm.
+RELEASE_HEIGHT = 0.004
+#: A place's demonstration is aligned to come from this far (m) above the target.
+PLACE_FROM_ABOVE = 0.3
+#: Under a board, at least this much room (m) above the placed object to lower it into place.
+MIN_ROOM = 0.01
+#: The retreat after a release, as the pick's lift: (back along the tool axis, up) in m, in turn.
+RELEASE_RETREATS = ((0.12, 0.0), (0.08, 0.0), (0.08, 0.06), (0.06, 0.1), (0.04, 0.15))
+#: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
+#: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
+POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
+                               iterations_per_waypoint=80)
+
+
+class CarrySkills:
+    """Place and pour (see the module docstring); mixed into ``RobotSkills``."""
+
+    def _object_motion(self, skill: str, T_base_ref: np.ndarray, attempt: int, release: bool, what: str,
+                       reference: ObjectModel | None = None, reference_name: str | None = None):
+        """Move the held object along a demonstration's object trajectory in the frame ``T_base_ref``
+        (a place's target pose, or the pose of the ``reference`` object named ``reference_name``)."""
+        held = self.memory.held
+        T_tool_obj = self.memory.T_tool_held
+        T_obj_tool = geo.invert(T_tool_obj)
+        entry = self.db.get(skill)
+        demo = entry.T_ref_obj.copy()
+        obj = self.models[held]
+        T_target = T_base_ref.copy()  # for a place, where the object will stand
+        if skill == "place":  # released a little above its support
+            T_base_ref = geo.transform(t=[0.0, 0.0, RELEASE_HEIGHT]) @ T_base_ref
+        if obj.rotationally_symmetric:
+            # Its yaw about its own axis is free, and the parsed one arbitrary: in the demonstration
+            # and in our grasp alike, let the object frame's x axis be the gripper's approach axis,
+            # so that the object turns with the wrist as it turned with the hand.
+            demo = hand_yaw(demo, entry.T_ref_ee)
+            z = T_obj_tool[:3, 2]
+            turn = np.arctan2(z[1], z[0])
+            T_obj_tool = geo.transform(geo.rot_z(-turn)) @ T_obj_tool
+            if skill == "place":  # the target is the held object's own pose: same frame change
+                T_base_ref = T_base_ref @ geo.transform(geo.rot_z(turn))
+        if skill == "place":
+            # The demonstrated final pose (a little off the reference after parsing) lands exactly
+            # on the target: a placed object ends where it was asked to stand.
+            T_base_ref = T_base_ref @ geo.invert(demo[-1])
+        if skill == "pour" and reference is not None:
+            # Heights do not transfer: keep the demonstrated spout-over-rim geometry for this pair.
+            catalogue = load_catalogue()
+            demo_ref = catalogue.get(entry.parameters.get("reference_object", ""), reference)
+            demo_obj = catalogue.get(entry.object, obj)
+            demo = transfer_pour(demo, demo_obj.height, demo_obj.rim_inner_radius, demo_ref.height,
+                                 obj.height, obj.rim_inner_radius, reference.height)
+        # tool poses in the reference frame that move the held object as demonstrated
+        T_ref_tool = np.einsum("nij,jk->nik", demo, T_obj_tool)
+        tracking = POUR_TRACKING if skill == "pour" else TrackingConfig()
+        # A reference container is checked as its mesh at its estimated pose, not as 2 cm voxels (a
+        # pour passes its rim by a couple of centimetres).
+        cmap = self._map(without=reference_name)
+        planner = LastInchPlanner(self.robot, cmap, self.sim.gripper_width(), held=self._held(),
+                                  target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
+                                  face_base=skill == "pour")
+        above = None
+        if skill == "place":
+            # Set down from above, not from the camera's side: the view of a place near the robot
+            # would start the motion folded against the arm's own base. Under a shelf board, slide in.
+            above = T_target[:3, 3] + np.array([0.0, 0.0, PLACE_FROM_ABOVE])
+            W = np.einsum("ij,njk->nik", T_base_ref, T_ref_tool)
+            room = headroom(T_target[:2, 3], T_target[2, 3], obj.height, obj.footprint_radius + 0.02,
+                            self.scene.fixtures) - KEEP
+            if room < float(W[:, 2, 3].max() - W[-1, 2, 3]):
+                if room < MIN_ROOM:
+                    return False, f"{what}: no room above '{held}' there ({max(room, 0.0) * 1000:.0f} mm)"
+                W = enter_under(W, room)
+                T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
+                above = W[0, :3, 3]  # as reshaped: no alignment
+        plan = planner.plan(self.sim.joint_positions(), T_base_ref, T_ref_tool, approach_from=above)
+        self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
+        if not plan.ok:
+            return False, f"{what}: {plan.reason[:300]}"
+        checker = MotionChecker(self.robot, cmap, self.sim.gripper_width(), self._held(),
+                                target=None if reference is None else (reference, T_base_ref))
+        for trajectory, part in ((plan.approach, "approach"), (plan.follow, "last inch")):
+            ok, why = self._run(trajectory, checker, f"{what}: {part}")
+            if not ok:
+                return False, why
+        if not release:
+            return True, ""
+        self.sim.open_gripper(min(self.robot.config.gripper.max_width, self.sim.gripper_width() + 0.02))
+        placed = self.sim.object(held)
+        self.memory.held, self.memory.T_tool_held = None, None
+        self.memory.poses[held] = T_target
+        checker = MotionChecker(self.robot, self._map(without=held), self.sim.gripper_width())
+        ok, why = self._move_away(RELEASE_RETREATS, checker, f"{what}: retreat")
+        if not placed.upright:
+            return False, f"{what}: '{held}' toppled when released"
+        return ok, why
+
+    def _surface_pose(self, xy: np.ndarray, location: str) -> np.ndarray:
+        """Where the held object stands at ``xy`` on ``location``. A symmetric object's yaw is free:
+        the one that has the tool point away from the robot's base there (the way the arm reaches
+        most easily); otherwise the object keeps the yaw it has now."""
+        yaw = geo.yaw_of((self.sim.tool_pose() @ self.memory.T_tool_held)[:3, :3])
+        z_obj_tool = geo.invert(self.memory.T_tool_held)[:3, 2]  # the tool's axis in the object's frame
+        if self.models[self.memory.held].rotationally_symmetric and np.hypot(*z_obj_tool[:2]) > 1e-6:
+            yaw = np.arctan2(xy[1], xy[0]) - np.arctan2(z_obj_tool[1], z_obj_tool[0])
+        return geo.transform(geo.rot_z(yaw), (xy[0], xy[1], self.scene.locations[location].surface_z))
+
+    def _place(self, action, attempt):
+        name, location = action.args[0], action.args[1]
+        loc, model = self.scene.locations[location], self.models[name]
+        spot = np.array(loc.center)
+        if np.isfinite(headroom(spot, loc.surface_z, model.height, model.footprint_radius, self.scene.fixtures)):
+            spot = back_spot(loc, model.footprint_radius)  # under a board: a shelf, filled from the back
+        return self._object_motion("place", self._surface_pose(spot, location), attempt, True,
+                                   f"place {name} on {location}")
+
+    def _placeback(self, action, attempt):
+        name = action.args[0]
+        return self._object_motion("place", self.memory.picked_from[name], attempt, True, f"place {name} back")
+
+    def _placeinfront(self, action, attempt):
+        name, ref, location = action.args[0], action.args[1], action.args[2]
+        T_ref, loc, model = self.memory.poses[ref], self.scene.locations[location], self.models[name]
+        gap = self.models[ref].footprint_radius + model.footprint_radius + 0.015
+        if np.isfinite(headroom(T_ref[:2, 3], loc.surface_z, model.height, model.footprint_radius,
+                                self.scene.fixtures)):
+            toward = -depth_axis(loc)  # on a shelf: towards its open front
+        else:
+            toward = -T_ref[:2, 3] / np.linalg.norm(T_ref[:2, 3])  # towards the robot
+        xy = T_ref[:2, 3] + toward * gap
+        return self._object_motion("place", self._surface_pose(xy, location), attempt, True,
+                                   f"place {name} in front of {ref}")
+
+    def _pour(self, action, attempt):
+        source, target = action.args[0], action.args[1]
+        return self._object_motion("pour", self.memory.poses[target], attempt, False, f"pour {source} into {target}",
+                                   reference=self.models[target], reference_name=target)

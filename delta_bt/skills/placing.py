@@ -1,0 +1,77 @@
+"""A place's demonstrated motion fitted to where the object goes: under a shelf board.
+
+The place demonstration lowers the object from about 12 cm above its spot. On a shelf the board
+above leaves less room than that: the motion is then kept below the board, and it enters
+horizontally along the gripper's axis, the way a bottle is slid onto a shelf.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from delta_bt import geometry as geo
+from delta_bt.world.scene import Fixture
+
+#: Horizontal entry (m) before the lowered demonstration, and the spacing of its poses.
+ENTRY, STEP = 0.10, 0.01
+#: Kept between the object's top and the board above it (m).
+KEEP = 0.01
+
+
+def _world_bounds(fixture: Fixture) -> tuple[np.ndarray, np.ndarray]:
+    dims = fixture.dims if fixture.kind == "box" else (2 * fixture.dims[0], 2 * fixture.dims[0], fixture.dims[1])
+    corners = geo.apply(fixture.T_world_fixture, np.array(list(itertools.product(*[(-d / 2, d / 2) for d in dims]))))
+    return corners.min(axis=0), corners.max(axis=0)
+
+
+def headroom(xy: np.ndarray, z_bottom: float, height: float, radius: float, fixtures: dict[str, Fixture]) -> float:
+    """Free height (m) above an object ``height`` tall standing at ``xy`` on ``z_bottom``, up to the
+    lowest fixture over its footprint (``radius``); infinite under the open sky."""
+    top = z_bottom + height
+    room = np.inf
+    for fixture in fixtures.values():
+        lo, hi = _world_bounds(fixture)
+        over = np.all(lo[:2] < np.asarray(xy) + radius) and np.all(hi[:2] > np.asarray(xy) - radius)
+        if over and lo[2] >= top - 1e-6:
+            room = min(room, float(lo[2] - top))
+    return room
+
+
+def enter_under(T_base_tool: np.ndarray, rise: float, entry: float = ENTRY, step: float = STEP) -> np.ndarray:
+    """Tool poses (N, 4, 4) of a place kept at most ``rise`` above the final pose, preceded by a
+    horizontal entry of ``entry`` metres along the final tool axis, at that height."""
+    T = np.asarray(T_base_tool, dtype=float).copy()
+    final = T[-1]
+    T[:, 2, 3] = final[2, 3] + np.minimum(T[:, 2, 3] - final[2, 3], rise)
+    axis = np.array([final[0, 2], final[1, 2], 0.0])
+    if np.linalg.norm(axis) < 1e-6:  # a tool pointing straight down: nothing to slide along
+        return T
+    axis /= np.linalg.norm(axis)
+    line = np.repeat(T[:1], int(np.ceil(entry / step)), axis=0)
+    line[:, :3, 3] -= np.outer(np.linspace(entry, step, len(line)), axis)
+    return np.concatenate([line, T])
+
+
+def depth_axis(location) -> np.ndarray:
+    """A shelf location's depth axis (unit, xy), pointing in from its open front: the location's own
+    x axis (a shelf's depth runs along its x)."""
+    return np.array([np.cos(location.yaw), np.sin(location.yaw)])
+
+
+def back_spot(location, radius: float, margin: float = 0.02, step: float = 0.005) -> np.ndarray:
+    """The point (m) of a shelf ``location`` farthest back along its depth axis from the centre where
+    an object of footprint ``radius`` still stands ``margin`` inside: on a shelf an object goes to
+    the back, leaving the front for the ones placed in front of it."""
+    center = np.asarray(location.center, dtype=float)
+    axis = depth_axis(location)
+    c, s = np.cos(location.yaw), np.sin(location.yaw)
+    corners = (radius + margin) * np.array([[c, -s], [s, c]]) @ np.array([[1, 1, -1, -1], [1, -1, 1, -1]])
+    best = center
+    for t in np.arange(step, float(np.hypot(*location.size)), step):
+        xy = center + axis * t
+        if not all(location.contains(xy + corner) for corner in corners.T):
+            break
+        best = xy
+    return best

@@ -105,3 +105,13 @@ def test_tilt_and_yaw():
     R = geo.rot_z(0.7) @ geo.rot_x(0.2)
     assert geo.tilt_angle(R) == pytest.approx(0.2)
     assert geo.yaw_of(R) == pytest.approx(0.7)
+
+
+def test_rotation_angle_is_exact_near_zero_and_for_rounded_rotations():
+    R = geo.rot_z(0.3) @ geo.rot_x(1.1)
+    assert geo.rotation_angle(R, R) == 0.0
+    assert np.isclose(geo.rotation_angle(R, R @ geo.rot_y(1e-5)), 1e-5, rtol=1e-6)
+    rounded = np.round(R, 6)  # as a trajectory database stores it
+    assert geo.rotation_angle(R, rounded) < 1e-5  # arccos of the trace alone gave about 1e-3
+    for angle in (0.5, 2.0, np.pi):
+        assert np.isclose(geo.rotation_angle(np.eye(3), geo.axis_angle_to_matrix([1.0, 2.0, 0.5], angle)), angle)

@@ -1,0 +1,30 @@
+"""Whole tasks of the paper on the simulated robot: compile the instruction, run the tree, check
+the task from the simulator's state (``delta-bt bench``/``eval`` report the rates over seeds)."""
+
+import json
+
+import py_trees
+import pytest
+from helpers import SCENES
+
+from delta_bt.cli import main
+from delta_bt.world.scene import load_scene
+
+
+@pytest.fixture(autouse=True)
+def clean_blackboard():
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+@pytest.mark.parametrize(("task", "seed"), [("tight_shelf", 3), ("chemical_lab", 2)])
+def test_a_whole_task_succeeds(task, seed, tmp_path, capsys):
+    scene = load_scene(SCENES / f"{task}.yaml", seed)
+    tree = tmp_path / "tree.yaml"
+    assert main(["compile", scene.instruction(), "--scene", str(SCENES / f"{task}.yaml"), "--seed", str(seed),
+                 "-o", str(tree)]) == 0
+    capsys.readouterr()
+    code = main(["run", str(tree), "--seed", str(seed), "--json"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and report["success"] is True, report["failure"]
+    assert report["task"] == task and report["failure"] is None

@@ -1,0 +1,29 @@
+"""Replanning mid-task: from the believed state atoms, continuing what is already done."""
+
+from helpers import SCENES
+
+from delta_bt.planning.problem import problem_from_scene
+from delta_bt.planning.refine import plan_instruction
+from delta_bt.world.scene import load_scene
+
+
+def _moved(init, name, location):
+    return frozenset({a for a in init if not (a[0] == "at" and a[1] == name)} | {("at", name, location)})
+
+
+def test_a_row_already_begun_goes_on_from_its_front():
+    scene = load_scene(SCENES / "grocery_stocking.yaml", 1)
+    first = plan_instruction(scene.instruction(), scene).plan
+    assert str(first[5]) == "(place cola_bottle shelf staging_area)"
+    init = _moved(problem_from_scene(scene).init, "cola_bottle", "shelf")
+    plan = [str(a) for a in plan_instruction(scene.instruction(), scene, init=init).plan]
+    assert not any("pick cola_bottle" in a for a in plan)
+    assert "(placeinfront juice_bottle cola_bottle shelf staging_area)" in plan
+    assert plan.index("(lookfor cola_bottle shelf)") < plan.index(
+        "(placeinfront juice_bottle cola_bottle shelf staging_area)")  # located again where it now is
+
+
+def test_without_the_believed_state_the_plan_starts_from_the_scene():
+    scene = load_scene(SCENES / "grocery_stocking.yaml", 1)
+    plan = [str(a) for a in plan_instruction(scene.instruction(), scene).plan]
+    assert "(pick cola_bottle staging_area)" in plan

@@ -1,0 +1,114 @@
+"""Fitting demonstrations to novel objects and places: the straight grasp entry, facing the base,
+the spout-over-rim pour transfer, the hand-given yaw of symmetric objects, shelf places."""
+
+import numpy as np
+from test_retarget import demo_trajectory
+
+from delta_bt import geometry as geo
+from delta_bt.skills.placing import back_spot, depth_axis, enter_under, headroom
+from delta_bt.skills.retarget import facing_base, hand_yaw, straighten, transfer_pour
+from delta_bt.world.scene import Fixture, Location
+
+
+def test_straighten_ends_on_the_grasp_axis_with_the_final_orientation():
+    demo = demo_trajectory()
+    out = straighten(demo, straight=0.08, gap=0.03, step=0.01)
+    final = demo[-1]
+    np.testing.assert_allclose(out[-1], final, atol=1e-12)
+    line = out[np.linalg.norm(out[:, :3, 3] - final[:3, 3], axis=1) <= 0.08 + 1e-9]
+    assert len(line) >= 9
+    for T in line:  # on the line through the target along its tool z, as oriented at the end
+        offset = T[:3, 3] - final[:3, 3]
+        np.testing.assert_allclose(np.cross(offset, final[:3, 2]), 0.0, atol=1e-9)
+        assert offset @ final[:3, 2] <= 1e-12  # behind the target
+        np.testing.assert_allclose(T[:3, :3], final[:3, :3], atol=1e-12)
+    steps = np.linalg.norm(np.diff(out[:, :3, 3], axis=0), axis=1)
+    assert steps.max() <= 0.035  # the turn onto the line is interpolated, never a jump
+
+
+def test_facing_base_points_the_final_tool_axis_along_the_ray_from_the_base():
+    demo = demo_trajectory()
+    T_obj = geo.transform(geo.rot_z(2.0), (0.5, 0.3, 0.0))
+    turned = facing_base(T_obj, demo)
+    z = (turned @ demo[-1])[:3, 2]
+    ray = np.array([0.5, 0.3]) / np.hypot(0.5, 0.3)
+    np.testing.assert_allclose(z[:2] / np.linalg.norm(z[:2]), ray, atol=1e-9)
+    np.testing.assert_allclose(turned[:3, 3], T_obj[:3, 3])  # turned about its own axis only
+    np.testing.assert_allclose(turned[:3, 2], T_obj[:3, 2], atol=1e-12)
+
+
+def _tilting_pour(height, rim, ref_height, n=20):
+    """An object tilted about its x axis up to 110 deg with its spout held over the container's axis,
+    ``height + 0.02`` above its rim (as the recorder scripts it)."""
+    spout_local = np.array([0.0, -rim, height])
+    above = np.array([0.0, 0.0, ref_height + height + 0.02])
+    out = []
+    for theta in np.radians(np.linspace(0.0, 110.0, n)):
+        R = geo.rot_x(theta)
+        out.append(geo.transform(R, above - R @ spout_local))
+    return np.array(out)
+
+
+def _spouts(T, rim, height):
+    out = []
+    for M in T:
+        down = M[:3, :3].T @ [0.0, 0.0, -1.0]
+        side = np.array([down[0], down[1], 0.0])
+        side = side / np.linalg.norm(side) if np.linalg.norm(side) > 0.17 else np.zeros(3)
+        out.append(M @ np.r_[side * rim + [0.0, 0.0, height], 1.0])
+    return np.array(out)[:, :3]
+
+
+def test_a_pour_transfers_to_another_object_and_container_spout_over_the_opening():
+    demo = _tilting_pour(height=0.215, rim=0.010, ref_height=0.095)
+    new = transfer_pour(demo, 0.215, 0.010, 0.095, height=0.10, rim=0.033, ref_height=0.26)
+    tilted = np.degrees(np.arccos(np.clip(new[:, 2, 2], -1, 1))) > 30.0
+    spouts = _spouts(new, 0.033, 0.10)[tilted]
+    np.testing.assert_allclose(spouts[:, :2], 0.0, atol=1e-6)  # over the opening's middle
+    # raised with the container's rim: the demonstrated spout height over the rim is kept
+    np.testing.assert_allclose(spouts[:, 2], 0.095 + 0.215 + 0.02 + (0.26 - 0.095), atol=1e-6)
+    np.testing.assert_allclose(new[:, :3, :3], demo[:, :3, :3])  # orientations as demonstrated
+
+
+def test_hand_yaw_takes_a_symmetric_objects_yaw_from_the_hand():
+    rng = np.random.default_rng(3)
+    hand = np.array([geo.transform(geo.rot_z(0.4) @ geo.rot_y(np.pi / 2) @ geo.rot_z(t), (0.1, 0, 0.05))
+                     for t in np.linspace(0, 1, 6)])
+    # parsed object frames: upright, spun about their own axis at random
+    parsed = np.array([geo.transform(geo.rot_z(rng.uniform(-np.pi, np.pi)), (0.0, 0.0, 0.0)) for _ in hand])
+    fixed = hand_yaw(parsed, hand)
+    for M, E in zip(fixed, hand):
+        np.testing.assert_allclose(M[:3, :3] @ M[:3, :3].T, np.eye(3), atol=1e-12)
+        np.testing.assert_allclose(M[:3, 2], [0.0, 0.0, 1.0], atol=1e-12)
+        x = E[:3, 2] - E[:3, 2] @ M[:3, 2] * M[:3, 2]
+        np.testing.assert_allclose(M[:3, 0], x / np.linalg.norm(x), atol=1e-12)
+
+
+BOARD = Fixture("shelf/top", "box", (0.3, 0.4, 0.015), geo.transform(t=(0.7, 0.0, 0.3075)), (1, 1, 1, 1), True)
+FLOOR = Fixture("shelf/bottom", "box", (0.3, 0.4, 0.015), geo.transform(t=(0.7, 0.0, 0.0075)), (1, 1, 1, 1), True)
+
+
+def test_headroom_is_the_room_under_a_board_and_infinite_in_the_open():
+    fixtures = {f.name: f for f in (BOARD, FLOOR)}
+    assert np.isclose(headroom(np.array([0.7, 0.0]), 0.015, 0.2, 0.035, fixtures), 0.3 - 0.215)
+    assert headroom(np.array([0.2, 0.0]), 0.0, 0.2, 0.035, fixtures) == np.inf
+
+
+def test_enter_under_keeps_below_the_board_and_slides_in_along_the_tool_axis():
+    final = geo.transform(np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]), (0.7, 0.0, 0.1))
+    lowering = np.array([geo.transform(final[:3, :3], (0.7, 0.0, 0.1 + h)) for h in np.linspace(0.12, 0.0, 13)])
+    out = enter_under(lowering, rise=0.05, entry=0.1, step=0.01)
+    assert out[:, 2, 3].max() <= 0.15 + 1e-12
+    np.testing.assert_allclose(out[-1], final)
+    entry = out[:10]
+    np.testing.assert_allclose(entry[:, 2, 3], 0.15)  # horizontal, at the kept height
+    np.testing.assert_allclose(entry[:, 1, 3], 0.0)
+    assert np.all(np.diff(entry[:, 0, 3]) > 0) and np.isclose(entry[0, 0, 3], 0.6)  # along +x (tool z)
+
+
+def test_a_shelf_fills_from_the_back():
+    shelf = Location("shelf", "shelf/bottom", (0.7, 0.0), (0.3, 0.4), 0.0, 0.015)
+    spot = back_spot(shelf, radius=0.035)
+    np.testing.assert_allclose(depth_axis(shelf), [1.0, 0.0])
+    assert np.isclose(spot[1], 0.0) and 0.785 <= spot[0] <= 0.85 - 0.035 - 0.02 + 1e-9  # 5 mm steps
+    assert shelf.contains(spot + [0.035 + 0.02, 0.0])

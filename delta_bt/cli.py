@@ -240,26 +240,37 @@ def _mesh_list(args: argparse.Namespace) -> int:
     return 0
 
 
-#: bench name -> (module in delta_bt.eval, the run() options taken from the command line)
-BENCH_OPTIONS = {
-    "sim": ("bench_sim", ("checks", "executions")),
-    "planning": ("bench_planning", ("max_objects", "repeats")),
-    "motion": ("bench_motion", ("queries", "seed")),
-    "perception": ("bench_perception", ("seeds",)),
-    "demo": ("bench_demo", ("seed",)),
-    "tick": ("bench_tick", ("ticks",)),
-    "viewer": ("bench_viewer", ("ticks",)),
+#: bench name -> (module in delta_bt.eval, help, its options: (flag, type, default, help)); each
+#: option is passed to the module's ``run()`` under its own name.
+BENCHES = {
+    "sim": ("bench_sim", "simulator: collision check and 2 s trajectory execution",
+            (("--scene", str, None, "scene YAML (default: chemical_lab)"), ("--checks", int, 2000, None),
+             ("--executions", int, 15, None))),
+    "planning": ("bench_planning", "grounded search vs Fast Downward and pyperplan",
+                 (("--max-objects", int, 10, None),
+                  ("--repeats", int, 5, "repeats of the grounded search per problem"))),
+    "motion": ("bench_motion", "global planning, IK and last-inch tracking over seeded queries",
+               (("--queries", int, 100, "seeded queries per scene"), ("--seed", int, 0, None))),
+    "perception": ("bench_perception", "depth and 6D pose accuracy over seeded views",
+                   (("--seeds", int, 4, "seeded variations of each scene"),)),
+    "tick": ("bench_tick", "per-tick cost of the compiled trees against bare py_trees",
+             (("--ticks", int, 2000, None),)),
+    "demo": ("bench_demo", "demonstration parsing: time per frame, trajectory errors", (("--seed", int, 1, None),)),
+    "viewer": ("bench_viewer", "tick-rate cost of an attached live viewer against none",
+               (("--ticks", int, 200, "ticks per measured block"),)),
 }
 
 
 def _bench(args: argparse.Namespace) -> int:
     import importlib
 
-    module_name, options = BENCH_OPTIONS[args.bench]
+    module_name, _, options = BENCHES[args.bench]
     module = importlib.import_module(f"delta_bt.eval.{module_name}")
-    kwargs = {k: getattr(args, k) for k in options}
-    if args.bench == "sim" and args.scene:
-        kwargs["scene_path"] = args.scene
+    kwargs = {flag[2:].replace("-", "_"): getattr(args, flag[2:].replace("-", "_")) for flag, *_ in options}
+    if args.bench == "sim":
+        scene = kwargs.pop("scene")
+        if scene:
+            kwargs["scene_path"] = scene
     result = module.run(**kwargs)
     print(json.dumps(result) if args.json else module.report(result), end="\n" if args.json else "")
     return 0
@@ -291,38 +302,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = commands.add_parser("bench", help="benchmarks that print measured figures")
     bench_kinds = bench.add_subparsers(dest="kind", required=True)
-    sim = bench_kinds.add_parser("sim", help="simulator: collision check and 2 s trajectory execution")
-    sim.add_argument("--scene", default=None, help="scene YAML (default: chemical_lab)")
-    sim.add_argument("--checks", type=int, default=2000)
-    sim.add_argument("--executions", type=int, default=15)
-    sim.add_argument("--json", action="store_true", help="print one JSON object")
-    sim.set_defaults(func=_bench, bench="sim")
-    planning = bench_kinds.add_parser("planning", help="grounded search vs Fast Downward and pyperplan")
-    planning.add_argument("--max-objects", type=int, default=10)
-    planning.add_argument("--repeats", type=int, default=5, help="repeats of the grounded search per problem")
-    planning.add_argument("--json", action="store_true", help="print one JSON object")
-    planning.set_defaults(func=_bench, bench="planning")
-    motion = bench_kinds.add_parser("motion", help="global planning, IK and last-inch tracking over seeded queries")
-    motion.add_argument("--queries", type=int, default=100, help="seeded queries per scene")
-    motion.add_argument("--seed", type=int, default=0)
-    motion.add_argument("--json", action="store_true", help="print one JSON object")
-    motion.set_defaults(func=_bench, bench="motion")
-    perception = bench_kinds.add_parser("perception", help="depth and 6D pose accuracy over seeded views")
-    perception.add_argument("--seeds", type=int, default=4, help="seeded variations of each scene")
-    perception.add_argument("--json", action="store_true", help="print one JSON object")
-    perception.set_defaults(func=_bench, bench="perception")
-    tick = bench_kinds.add_parser("tick", help="per-tick cost of the compiled trees against bare py_trees")
-    tick.add_argument("--ticks", type=int, default=2000)
-    tick.add_argument("--json", action="store_true", help="print one JSON object")
-    tick.set_defaults(func=_bench, bench="tick")
-    demo_bench = bench_kinds.add_parser("demo", help="demonstration parsing: time per frame, trajectory errors")
-    demo_bench.add_argument("--seed", type=int, default=1)
-    demo_bench.add_argument("--json", action="store_true", help="print one JSON object")
-    demo_bench.set_defaults(func=_bench, bench="demo")
-    viewer_bench = bench_kinds.add_parser("viewer", help="tick-rate cost of an attached live viewer against none")
-    viewer_bench.add_argument("--ticks", type=int, default=200, help="ticks per measured block")
-    viewer_bench.add_argument("--json", action="store_true", help="print one JSON object")
-    viewer_bench.set_defaults(func=_bench, bench="viewer")
+    for name, (_, text, options) in BENCHES.items():
+        kind = bench_kinds.add_parser(name, help=text)
+        for flag, kind_type, default, flag_help in options:
+            kind.add_argument(flag, type=kind_type, default=default, help=flag_help)
+        kind.add_argument("--json", action="store_true", help="print one JSON object")
+        kind.set_defaults(func=_bench, bench=name)
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')

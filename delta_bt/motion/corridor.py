@@ -10,8 +10,6 @@ touch the object.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from delta_bt import geometry as geo
@@ -21,14 +19,6 @@ from delta_bt.world.scene import Fixture
 REACH = 0.02
 #: An obstacle on one side only: keep at least this (m) between it and the finger.
 ONE_SIDED_CLEARANCE = 0.003
-
-
-def _bounds_in(T_tool_world: np.ndarray, fixture: Fixture) -> tuple[np.ndarray, np.ndarray]:
-    """The fixture's bounding box in the tool frame (a cylinder as its bounding box)."""
-    dims = fixture.dims if fixture.kind == "box" else (2 * fixture.dims[0], 2 * fixture.dims[0], fixture.dims[1])
-    corners = np.array(list(itertools.product(*[(-d / 2, d / 2) for d in dims])))
-    local = geo.apply(T_tool_world @ fixture.T_world_fixture, corners)
-    return local.min(axis=0), local.max(axis=0)
 
 
 def lateral_shift(T_base_grasp: np.ndarray, obstacles: dict[str, Fixture], opening: float, thickness: float,
@@ -48,7 +38,8 @@ def lateral_shift(T_base_grasp: np.ndarray, obstacles: dict[str, Fixture], openi
     outer = opening / 2 + thickness
     low, high = -np.inf, np.inf  # nearest obstacle faces below and above the corridor (tool y)
     for fixture in obstacles.values():
-        lo, hi = _bounds_in(T_tool_world, fixture)
+        local = geo.apply(T_tool_world, fixture.corners())  # its bounding box in the tool frame
+        lo, hi = local.min(axis=0), local.max(axis=0)
         if hi[0] < -pad_half_width or lo[0] > pad_half_width or hi[2] < z_range[0] or lo[2] > z_range[1]:
             continue
         if lo[1] > 0 and lo[1] < outer + REACH:

@@ -128,8 +128,7 @@ class Tracker:
             pts = T_waypoints[:, :3, 3]
             candidates = [(b.size, geo.transform(t=b.center)) for b in self.cmap.boxes]
             # the known fixtures too (cylinders as their bounding boxes)
-            candidates += [(f.dims if f.kind == "box" else (2 * f.dims[0], 2 * f.dims[0], f.dims[1]), f.T_world_fixture)
-                           for f in self.cmap.fixtures]
+            candidates += [(f.box_size, f.T_world_fixture) for f in self.cmap.fixtures]
             for size, T in candidates:
                 reach = self.config.obstacle_radius + float(np.linalg.norm(size)) / 2
                 if np.min(np.linalg.norm(pts - T[:3, 3], axis=1)) < reach:

@@ -7,11 +7,8 @@ horizontally along the gripper's axis, the way a bottle is slid onto a shelf.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
-from delta_bt import geometry as geo
 from delta_bt.world.scene import Fixture
 
 #: Horizontal entry (m) before the lowered demonstration, and the spacing of its poses.
@@ -20,19 +17,14 @@ ENTRY, STEP = 0.10, 0.01
 KEEP = 0.01
 
 
-def _world_bounds(fixture: Fixture) -> tuple[np.ndarray, np.ndarray]:
-    dims = fixture.dims if fixture.kind == "box" else (2 * fixture.dims[0], 2 * fixture.dims[0], fixture.dims[1])
-    corners = geo.apply(fixture.T_world_fixture, np.array(list(itertools.product(*[(-d / 2, d / 2) for d in dims]))))
-    return corners.min(axis=0), corners.max(axis=0)
-
-
 def headroom(xy: np.ndarray, z_bottom: float, height: float, radius: float, fixtures: dict[str, Fixture]) -> float:
     """Free height (m) above an object ``height`` tall standing at ``xy`` on ``z_bottom``, up to the
     lowest fixture over its footprint (``radius``); infinite under the open sky."""
     top = z_bottom + height
     room = np.inf
     for fixture in fixtures.values():
-        lo, hi = _world_bounds(fixture)
+        corners = fixture.corners()
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
         over = np.all(lo[:2] < np.asarray(xy) + radius) and np.all(hi[:2] > np.asarray(xy) - radius)
         if over and lo[2] >= top - 1e-6:
             room = min(room, float(lo[2] - top))

@@ -45,6 +45,17 @@ class Fixture:
         half = self.dims[2] / 2.0 if self.kind == "box" else self.dims[1] / 2.0
         return float(self.T_world_fixture[2, 3] + half)
 
+    @property
+    def box_size(self) -> tuple[float, ...]:
+        """Size (m, its own frame) of its bounding box: a cylinder's is 2r x 2r x height."""
+        return tuple(self.dims) if self.kind == "box" else (2 * self.dims[0], 2 * self.dims[0], self.dims[1])
+
+    def corners(self) -> np.ndarray:
+        """The 8 corners (world, m) of its bounding box."""
+        half = np.asarray(self.box_size) / 2
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        return geo.apply(self.T_world_fixture, signs * half)
+
     def over_top(self, xy: np.ndarray, margin: float = 0.0) -> bool:
         """Whether the point ``xy`` (m) lies over the top face, at least ``margin`` (m) inside it."""
         local = geo.invert(self.T_world_fixture) @ np.array([xy[0], xy[1], self.T_world_fixture[2, 3], 1.0])

@@ -124,3 +124,17 @@ def test_duplicate_types_get_numbered_names(write_scene):
     scene = load_scene(write_scene(BASE + "  - {type: beaker, location: area, position: [0.1, 0.1]}\n"))
     assert list(scene.objects) == ["beaker", "beaker_2"]
     np.testing.assert_allclose(scene.objects["beaker_2"].T_world_object[:2, 3], [0.6, 0.1])
+
+
+def test_a_fixtures_bounding_box_corners():
+    import numpy as np
+
+    from delta_bt import geometry as geo
+    from delta_bt.world.scene import Fixture
+
+    cylinder = Fixture("c", "cylinder", (0.05, 0.2), geo.transform(geo.rot_z(0.3), (0.5, 0.0, 0.1)), (1, 1, 1, 1), True)
+    assert cylinder.box_size == (0.1, 0.1, 0.2)
+    corners = cylinder.corners()
+    assert corners.shape == (8, 3)
+    np.testing.assert_allclose(corners.mean(axis=0), [0.5, 0.0, 0.1], atol=1e-12)
+    np.testing.assert_allclose([corners[:, 2].min(), corners[:, 2].max()], [0.0, 0.2], atol=1e-12)

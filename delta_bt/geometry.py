@@ -191,6 +191,15 @@ def interpolate(T0: np.ndarray, T1: np.ndarray, s: float) -> np.ndarray:
     return transform(R, (1.0 - s) * T0[:3, 3] + s * T1[:3, 3])
 
 
+def mean_pose(T: np.ndarray) -> np.ndarray:
+    """The mean of poses ``T`` (N, 4, 4): the mean position and the chordal mean rotation (the
+    rotation nearest the sum of the matrices)."""
+    T = np.asarray(T, dtype=float)
+    U, _, Vt = np.linalg.svd(T[:, :3, :3].sum(axis=0))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    return transform(U @ D @ Vt, T[:, :3, 3].mean(axis=0))
+
+
 def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> float:
     """Geodesic angle (rad) between two rotations.
 

@@ -115,3 +115,13 @@ def test_rotation_angle_is_exact_near_zero_and_for_rounded_rotations():
     assert geo.rotation_angle(R, rounded) < 1e-5  # arccos of the trace alone gave about 1e-3
     for angle in (0.5, 2.0, np.pi):
         assert np.isclose(geo.rotation_angle(np.eye(3), geo.axis_angle_to_matrix([1.0, 2.0, 0.5], angle)), angle)
+
+
+def test_mean_pose_of_noisy_copies_is_near_the_pose():
+    T = random_transform()
+    noisy = [T @ geo.transform(geo.rotvec_to_matrix(RNG.normal(0.0, 0.02, 3)), RNG.normal(0.0, 0.002, 3))
+             for _ in range(200)]
+    M = geo.mean_pose(noisy)
+    np.testing.assert_allclose(M[:3, :3].T @ M[:3, :3], np.eye(3), atol=1e-12)
+    assert geo.rotation_angle(M[:3, :3], T[:3, :3]) < 0.005 and np.linalg.norm(M[:3, 3] - T[:3, 3]) < 0.0005
+    np.testing.assert_allclose(geo.mean_pose([T, T]), T, atol=1e-12)

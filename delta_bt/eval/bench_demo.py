@@ -8,6 +8,7 @@ object trajectory likewise with the scripted object poses.
 
 from __future__ import annotations
 
+import json
 import tempfile
 import time
 from pathlib import Path
@@ -16,15 +17,28 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.sim.demo_recorder import record
-from delta_bt.skills.demo_parse import parse_demonstration
-from delta_bt.world.demonstration import SKILLS
+from delta_bt.skills.demo_parse import ParsedDemo, parse_demonstration
+from delta_bt.world.demonstration import SKILLS, Demonstration
 from delta_bt.world.hand import T_HAND_TOOL
+
+
+def errors(folder: Path, parsed: ParsedDemo) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A parsed simulated recording's errors against its script: the end-effector trajectory's
+    position (mm) and rotation (deg) at the kept frames, and the object's position (mm) per frame."""
+    truth = json.loads((Path(folder) / "truth.json").read_text())
+    timestamps = np.round(Demonstration(folder).meta.timestamps, 4)
+    kept = np.searchsorted(timestamps, np.round(parsed.times, 4))
+    true_hands = np.array(truth["hand_frames"])[kept]
+    true_ee = np.einsum("ij,njk->nik", geo.invert(parsed.T_table_ref), true_hands @ T_HAND_TOOL)
+    pos = [np.linalg.norm(a[:3, 3] - b[:3, 3]) * 1e3 for a, b in zip(parsed.T_ref_ee, true_ee)]
+    rot = [np.degrees(geo.rotation_angle(a[:3, :3], b[:3, :3])) for a, b in zip(parsed.T_ref_ee, true_ee)]
+    true_obj = np.array(truth["object_poses"])
+    obj = [np.linalg.norm(a[:3, 3] - b[:3, 3]) * 1e3 for a, b in zip(parsed.object_poses, true_obj)]
+    return np.array(pos), np.array(rot), np.array(obj)
 
 
 def run(seed: int = 1, object_type: str = "cola_bottle") -> dict:
     """Record, parse and compare; returns the JSON-ready figures."""
-    import json
-
     per_frame, skills = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         for skill in SKILLS:
@@ -33,15 +47,7 @@ def run(seed: int = 1, object_type: str = "cola_bottle") -> dict:
             parsed = parse_demonstration(folder)
             frames = len(parsed.object_poses)
             per_frame.append((time.perf_counter() - t0) * 1e3 / frames)
-            truth = json.loads((folder / "truth.json").read_text())
-            true_hands = np.array(truth["hand_frames"])
-            kept = np.searchsorted(np.round(np.arange(frames) / 10.0, 4), np.round(parsed.times, 4))
-            inv = geo.invert(parsed.T_table_ref)
-            true_ee = np.einsum("ij,njk->nik", inv, true_hands[kept] @ T_HAND_TOOL)
-            pos = [np.linalg.norm(a[:3, 3] - b[:3, 3]) * 1e3 for a, b in zip(parsed.T_ref_ee, true_ee)]
-            rot = [np.degrees(geo.rotation_angle(a[:3, :3], b[:3, :3])) for a, b in zip(parsed.T_ref_ee, true_ee)]
-            true_obj = np.array(truth["object_poses"])
-            obj = [np.linalg.norm(a[:3, 3] - b[:3, 3]) * 1e3 for a, b in zip(parsed.object_poses, true_obj)]
+            pos, rot, obj = errors(folder, parsed)
             skills[skill] = {"pos_err_mm_median": round(float(np.median(pos)), 2),
                              "rot_err_deg_median": round(float(np.median(rot)), 2),
                              "object_pos_err_mm_median": round(float(np.median(obj)), 2),

@@ -7,17 +7,17 @@ action's reference frame (pick: the initial object pose; place: the final one; p
 container's pose), ending where the skill does (a pick at the grasp, a place at the release),
 subsampled every 2 cm or 5 degrees, and smoothed.
 
-Hand scale correction: a hand detector gives pixel keypoints and wrist-relative 3D keypoints of
-unknown scale. Each keypoint's pixel is back-projected with the depth map (median of a 5 x 5
-window, pushed one finger radius further along the ray to the finger's axis); a scale and
-translation then fit the detector's relative skeleton to those points (a median start, then
-least squares over the keypoints within 8 mm of the fit: occluded keypoints read the occluder),
-and the fitted skeleton is the metric hand.
+The hand is made metric by :mod:`delta_bt.skills.hand_fit`: per frame a scale and translation of
+the detector's skeleton fitted to the depth map and the detected pixels (the scale held near the
+earlier frames'); then, since a hand keeps its size, one scale for the whole recording and every
+frame's translation are fitted together. The detector's keypoints stay noisy from frame to frame
+(a few millimetres and degrees), so: while the hand holds the object (a pick from the grasp on, a
+place up to the release, a whole pour) the hand's pose is the tracked object's composed with the
+mean grasp; the free hand's rotations are denoised over the frames.
 """
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -29,28 +29,25 @@ from delta_bt.perception.cloud import depth_to_points
 from delta_bt.perception.depth import PerceptionError, make_depth_estimator
 from delta_bt.perception.pose import MeshPoseEstimator, PoseEstimate
 from delta_bt.perception.segmentation import ClassicalSegmenter
-from delta_bt.skills.smoothing import smooth, subsample
+from delta_bt.skills.hand_fit import fit_hand, fit_recording, hand_rays, start
+from delta_bt.skills.smoothing import denoise, smooth, subsample, whittaker_series
 from delta_bt.world.demonstration import Demonstration, HandObservation
-from delta_bt.world.hand import FINGERS, T_HAND_TOOL, WRIST, wrist_frame
+from delta_bt.world.hand import BONES, T_HAND_TOOL, wrist_frame
 from delta_bt.world.interfaces import StereoFrame
 from delta_bt.world.objects import load_catalogue
 
-FINGER_RADIUS = 0.008
 SUPPORT_TOLERANCE = 0.015  # m: points this close to the table plane belong to it (3 sigma of the depth noise)
 MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its pose held)
 HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
-OUTLIER = 0.008  # m: keypoints farther from the fit are occluded (by fingers, the object)
 
 
 def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
-    """Points along the hand's bones (wrist to each finger's joints)."""
-    out = [keypoints]
-    for joints in FINGERS.values():
-        chain = (WRIST, *joints)
-        for a, b in itertools.pairwise(chain):
-            s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None]
-            out.append(keypoints[a] + s * (keypoints[b] - keypoints[a]))
-    return np.vstack(out)
+    """Points along the hand's bones."""
+    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
+    A, B = keypoints[BONES[:, 0]], keypoints[BONES[:, 1]]
+    return np.vstack([keypoints, (A + s * (B - A)).reshape(-1, 3)])
+
+
 REFERENCES = {"pick": "initial object pose", "place": "final object pose", "pour": "target container pose"}
 
 
@@ -61,10 +58,11 @@ class ParseConfig:
     depth: str = "auto"  # "auto": the recorded camera depth when there is one, else "sgbm"
     subsample_distance: float = 0.02
     subsample_angle: float = np.radians(5.0)
-    smooth_position: float = 0.003
+    smooth_position: float = 0.001
     smooth_angle: float = np.radians(1.0)
-    denoise_position: float = 0.01
-    denoise_angle: float = np.radians(4.0)
+    denoise_position: float = 0.0  # Whittaker weights of the free hand's trajectory
+    denoise_angle: float = 10.0
+    spin_weight: float = 20.0  # Whittaker weight of a held symmetric object's spin (see steady_spin)
     gate: float = 0.02
 
 
@@ -108,51 +106,6 @@ def fit_table_frame(points_cam: np.ndarray, rng: np.random.Generator, iterations
     return geo.invert(T_cam_table)
 
 
-def _measured(hand: HandObservation, depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Camera-frame points of the keypoints whose pixels have depth, and their indices."""
-    h, w = depth.shape
-    measured, used = [], []
-    for k, (u, v) in enumerate(hand.uv):
-        iu, iv = round(u), round(v)
-        if not (2 <= iu < w - 2 and 2 <= iv < h - 2):
-            continue
-        window = depth[iv - 2:iv + 3, iu - 2:iu + 3]
-        window = window[np.isfinite(window)]
-        if len(window) < 5:
-            continue
-        ray = np.array([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], 1.0])
-        point = ray * float(np.median(window))
-        measured.append(point + ray / np.linalg.norm(ray) * FINGER_RADIUS)
-        used.append(k)
-    return np.array(measured).reshape(-1, 3), np.array(used, dtype=int)
-
-
-def metric_hand(hand: HandObservation, depth: np.ndarray, K: np.ndarray, T_table_cam: np.ndarray,
-                ) -> np.ndarray | None:
-    """21 keypoints (table frame, m) of a detected hand, scaled and placed with the depth map: a
-    scale and translation of the detector's skeleton fitted to the measured keypoints, robustly
-    started and refined by least squares over the keypoints within ``OUTLIER`` of the fit."""
-    measured, used = _measured(hand, depth, K)
-    if len(used) < 6:
-        return None
-    relative = hand.xyz[used]
-    # Robust start (keypoints hidden behind the object or other fingers read the occluder's depth):
-    # scale from the median ratio of pairwise distances, translation from the median offset.
-    i, j = np.triu_indices(len(used), 1)
-    ratio = np.linalg.norm(measured[i] - measured[j], axis=1) / np.maximum(
-        np.linalg.norm(relative[i] - relative[j], axis=1), 1e-9)
-    s = float(np.median(ratio))
-    t = np.median(measured - s * relative, axis=0)
-    for _ in range(5):  # then least squares on the consistent keypoints
-        keep = np.linalg.norm(s * relative + t - measured, axis=1) < OUTLIER
-        if keep.sum() < 6:
-            break
-        r0, m0 = relative[keep].mean(axis=0), measured[keep].mean(axis=0)
-        s = float(np.sum((relative[keep] - r0) * (measured[keep] - m0)) / np.sum((relative[keep] - r0) ** 2))
-        t = m0 - s * r0
-    return geo.apply(T_table_cam, s * hand.xyz + t)
-
-
 def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
                         progress: Callable[[int, int], None] | None = None) -> ParsedDemo:
     """Parse the demonstration folder ``directory``."""
@@ -169,7 +122,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     rng = np.random.default_rng(0)
     K = demo.camera.K
     T_table_cam = demo.T_table_camera
-    object_poses, hand_frames, container_pose, lost = [], [], None, []
+    object_poses, hands, scales, container_pose, lost = [], [], [], None, []
     for i in range(len(demo)):
         left, right = demo.images(i)
         frame_cam = StereoFrame(left, right, np.eye(4), K, demo.camera.baseline, meta.timestamps[i], demo.depth(i))
@@ -179,9 +132,12 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
         frame = StereoFrame(left, right, T_table_cam, K, demo.camera.baseline, meta.timestamps[i])
         cloud = depth_to_points(depth, K, T_table_cam)
         cloud = cloud[cloud[:, 2] > SUPPORT_TOLERANCE]  # the table is not the object
-        hand = demo.hands[i]
-        keypoints = metric_hand(hand, depth, K, T_table_cam) if hand is not None else None
-        if keypoints is not None:  # nor is the hand holding it
+        hands.append(_fit_frame(demo.hands[i], depth, K, scales))
+        keypoints = None
+        if hands[-1] is not None:  # nor is the hand holding it
+            hand, _, (s, t) = hands[-1]
+            scales.append(s)
+            keypoints = geo.apply(T_table_cam, s * hand.xyz + t)
             cloud = cloud[cKDTree(_along_bones(keypoints)).query(cloud)[0] > HAND_CLEARANCE]
         if i == 0:
             # A held object's cluster includes the hand: accept a looser size match.
@@ -207,24 +163,30 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
             lost.append(i)  # the object is hidden (by the hand, or out of view): hold its last pose
             estimate = PoseEstimate(object_poses[-1], 0.0)
         object_poses.append(estimate.T_base_object)
-        hand_frames.append(wrist_frame(keypoints) if keypoints is not None else
-                           (hand_frames[-1] if hand_frames else np.full((4, 4), np.nan)))
         if progress is not None:
             progress(i + 1, len(demo))
     if len(lost) > MAX_LOST_FRACTION * len(demo):
         raise PerceptionError(f"{directory}: the object was lost in {len(lost)} of {len(demo)} frames "
                               f"(first: {lost[0]}); at most {MAX_LOST_FRACTION:.0%} may be")
-    object_poses, hand_frames = np.array(object_poses), np.array(hand_frames)
-    if np.isnan(hand_frames).any():
-        raise PerceptionError(f"{directory}: no hand keypoints in the first frames; a hand detector is needed "
+    if hands[0] is None:
+        raise PerceptionError(f"{directory}: no hand keypoints in the first frame; a hand detector is needed "
                               "(hand_keypoints.json)")
-    # The detector's keypoints are noisy frame to frame: denoise the dense hand trajectory first.
-    hand_frames = smooth(hand_frames, config.denoise_position, config.denoise_angle)
+    object_poses, hand_frames = np.array(object_poses), _hand_frames(hands, K, T_table_cam)
+    end = skill_end(meta.skill, object_poses)
+    # The detector's keypoints are noisy frame to frame. While the hand holds the object, the two
+    # move as one: the hand's pose is the tracked object's composed with the mean grasp (a
+    # symmetric object's spin about its axis, which tracking cannot see, taken from the hand).
+    held = held_frames(meta.skill, end, len(object_poses))
+    if model.rotationally_symmetric:
+        object_poses[held] = steady_spin(object_poses[held], hand_frames[held] @ T_HAND_TOOL, config.spin_weight)
+    tracked = ~np.isin(np.flatnonzero(held), lost)
+    held_hand = _held_hand(object_poses[held], hand_frames[held], tracked)
+    hand_frames = denoise(hand_frames, config.denoise_position, config.denoise_angle)  # the free hand's
+    hand_frames[held] = held_hand
     T_ref = {"pick": object_poses[0], "place": object_poses[-1], "pour": container_pose}[meta.skill]
     inv = geo.invert(T_ref)
     T_ref_ee = np.einsum("ij,njk->nik", inv, hand_frames @ T_HAND_TOOL)
     T_ref_obj = np.einsum("ij,njk->nik", inv, object_poses)
-    end = skill_end(meta.skill, object_poses)
     kept = subsample(T_ref_ee[:end + 1], config.subsample_distance, config.subsample_angle)
     return ParsedDemo(meta.skill, meta.object, REFERENCES[meta.skill], np.array(meta.timestamps)[kept],
                       T_ref_obj[kept], smooth(T_ref_ee[kept], config.smooth_position, config.smooth_angle),
@@ -234,6 +196,30 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
                        "smooth_tolerance_m": config.smooth_position,
                        "smooth_tolerance_deg": round(float(np.degrees(config.smooth_angle)), 6),
                        "lost_frames": lost, "reference_object": meta.target_object or meta.object})
+
+
+def _fit_frame(hand: HandObservation | None, depth: np.ndarray, K: np.ndarray, scales: list[float]) -> tuple | None:
+    """``(hand, observed, (s, t))``: the frame's detected hand, its pixels and its fit (its scale held
+    near the median of the earlier frames' ``scales``); None without a hand."""
+    first = start(hand, depth, K) if hand is not None else None
+    if first is None:
+        return None
+    observed = hand_rays(hand, depth, K)
+    prior = float(np.median(scales)) if scales else None
+    return hand, observed, fit_hand(hand, observed, K, prior if prior is not None else first[0], first[1], prior)
+
+
+def _hand_frames(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndarray:
+    """The wrist frames (N, 4, 4; table frame) of the per-frame hand fits ``(hand, observed, (s, t))``
+    fitted again with one scale for the recording; a frame without a hand holds the previous one's."""
+    found = [(hand, observed, t) for hand, observed, (_, t) in filter(None, hands)]
+    scale, ts = fit_recording(found, K, float(np.median([fit[0] for _, _, fit in filter(None, hands)])))
+    fitted = iter(ts)
+    frames = []
+    for entry in hands:
+        frames.append(frames[-1] if entry is None else
+                      wrist_frame(geo.apply(T_table_cam, scale * entry[0].xyz + next(fitted))))
+    return np.array(frames)
 
 
 def skill_end(skill: str, object_poses: np.ndarray, moved: float = 0.005) -> int:
@@ -248,6 +234,44 @@ def skill_end(skill: str, object_poses: np.ndarray, moved: float = 0.005) -> int
         arrived = np.flatnonzero(np.linalg.norm(object_poses[:, :3, 3] - final, axis=1) <= moved)
         return int(arrived[0]) if len(arrived) else len(object_poses) - 1
     return len(object_poses) - 1
+
+
+def _held_hand(object_poses: np.ndarray, hand_frames: np.ndarray, tracked: np.ndarray,
+               agree: float = 0.01) -> np.ndarray:
+    """The hand's poses in frames where it holds the object, with which it moves as one: the
+    object's pose composed with the grasp (the mean over the ``tracked`` frames whose grasp is
+    within ``agree`` of the median). The object's pose is tracked from many more points than the
+    hand's keypoints; where it was lost, or the two disagree by more than ``agree`` (the track
+    slipped), the hand keeps its own estimate."""
+    grasps = np.array([geo.invert(T_obj) @ T_hand for T_obj, T_hand in zip(object_poses, hand_frames)])
+    median = np.median(grasps[tracked, :3, 3] if tracked.any() else grasps[:, :3, 3], axis=0)
+    near = tracked & (np.linalg.norm(grasps[:, :3, 3] - median, axis=1) <= agree)
+    hands = object_poses @ geo.mean_pose(grasps[near] if near.any() else grasps)
+    off = ~tracked | (np.linalg.norm(hands[:, :3, 3] - hand_frames[:, :3, 3], axis=1) > agree)
+    hands[off] = hand_frames[off]
+    return hands
+
+
+def steady_spin(object_poses: np.ndarray, tool_frames: np.ndarray, weight: float) -> np.ndarray:
+    """A held symmetric object's poses (N, 4, 4) with a spin about its own axis that tracking
+    cannot see chosen to move with the object: each frame's rotation is the previous one's turned
+    by the smallest rotation between their axes, then spun so that its x axis follows the hand's
+    approach axis (the tool frames' z), smoothed over the frames (a Whittaker smoother of
+    ``weight``: the hand's per-frame rotation is noisy, the object's spin is not)."""
+    out = np.array(object_poses, dtype=float)
+    for i in range(1, len(out)):
+        out[i, :3, :3] = geo.rotation_between(out[i - 1, :3, 2], object_poses[i, :3, 2]) @ out[i - 1, :3, :3]
+    approach = np.einsum("nji,nj->ni", out[:, :3, :3], tool_frames[:, :3, 2])  # in each object frame
+    spin = whittaker_series(np.unwrap(np.arctan2(approach[:, 1], approach[:, 0])), weight)
+    out[:, :3, :3] = np.array([R @ geo.rot_z(angle) for R, angle in zip(out[:, :3, :3], spin)])
+    return out
+
+
+def held_frames(skill: str, end: int, frames: int) -> np.ndarray:
+    """Which of the ``frames`` the hand holds the object in (a mask): a pick's from the grasp on, a
+    place's up to the release, all of a pour's (``end``: :func:`skill_end`)."""
+    index = np.arange(frames)
+    return {"pick": index >= end, "place": index <= end, "pour": index >= 0}[skill]
 
 
 def _locate(model, frame: StereoFrame, depth: np.ndarray, pose: MeshPoseEstimator, T_table_cam: np.ndarray,

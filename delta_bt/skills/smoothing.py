@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import qpsolvers
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from delta_bt import geometry as geo
 
@@ -47,15 +48,39 @@ def smooth_series(x: np.ndarray, tolerance: float) -> np.ndarray:
     return np.clip(solution, lower, upper)
 
 
-def smooth(T: np.ndarray, position_tolerance: float = 0.003, angle_tolerance: float = np.radians(1.0)) -> np.ndarray:
-    """Smoothed copy of the poses ``T`` (N, 4, 4)."""
+def whittaker_series(x: np.ndarray, weight: float) -> np.ndarray:
+    """The penalised least-squares fit to ``x`` (N,): minimise ``|y - x|^2 + weight |D2 y|^2``
+    (a Whittaker smoother: unbiased where ``x`` is linear, it removes noise from frame to frame)."""
+    n = len(x)
+    if n < 3 or weight <= 0:
+        return x.copy()
+    D = sp.diags([np.ones(n - 2), -2 * np.ones(n - 2), np.ones(n - 2)], [0, 1, 2], shape=(n - 2, n))
+    return spla.spsolve((sp.eye(n) + weight * (D.T @ D)).tocsc(), x)
+
+
+def _per_coordinate(T: np.ndarray, position, rotation) -> np.ndarray:
+    """``T`` (N, 4, 4) with ``position`` applied to each position coordinate's series and ``rotation``
+    to each coordinate of the rotations' vectors relative to the first."""
     out = np.array(T, dtype=float)
     for axis in range(3):
-        out[:, axis, 3] = smooth_series(out[:, axis, 3], position_tolerance)
+        out[:, axis, 3] = position(out[:, axis, 3])
     R0 = out[0, :3, :3]
     rotvecs = np.array([geo.matrix_to_rotvec(R0.T @ R) for R in out[:, :3, :3]])
     for axis in range(3):
-        rotvecs[:, axis] = smooth_series(rotvecs[:, axis], angle_tolerance / np.sqrt(3))
+        rotvecs[:, axis] = rotation(rotvecs[:, axis])
     for i, w in enumerate(rotvecs):
         out[i, :3, :3] = R0 @ geo.rotvec_to_matrix(w)
     return out
+
+
+def smooth(T: np.ndarray, position_tolerance: float = 0.003, angle_tolerance: float = np.radians(1.0)) -> np.ndarray:
+    """Smoothed copy of the poses ``T`` (N, 4, 4): least acceleration within the tolerances."""
+    return _per_coordinate(T, lambda x: smooth_series(x, position_tolerance),
+                           lambda x: smooth_series(x, angle_tolerance / np.sqrt(3)))
+
+
+def denoise(T: np.ndarray, position_weight: float, angle_weight: float) -> np.ndarray:
+    """Denoised copy of the poses ``T`` (N, 4, 4; evenly spaced in time): a Whittaker smoother of
+    these weights on each coordinate."""
+    return _per_coordinate(T, lambda x: whittaker_series(x, position_weight),
+                           lambda x: whittaker_series(x, angle_weight))

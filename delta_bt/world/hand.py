@@ -12,6 +12,8 @@ tool z = hand y (towards the fingertips), tool y = hand x (thumb to index), tool
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from delta_bt import geometry as geo
@@ -19,6 +21,10 @@ from delta_bt import geometry as geo
 WRIST, THUMB_TIP, INDEX_TIP = 0, 4, 8
 FINGERS = {"thumb": (1, 2, 3, 4), "index": (5, 6, 7, 8), "middle": (9, 10, 11, 12), "ring": (13, 14, 15, 16),
            "little": (17, 18, 19, 20)}
+#: The hand's bones: (joint, joint) index pairs from the wrist along each finger.
+BONES = np.array([pair for joints in FINGERS.values() for pair in itertools.pairwise((WRIST, *joints))])
+#: Radius (m) of a finger in the hand model (the bones are cylinders of this radius): an adult's.
+FINGER_RADIUS = 0.008
 #: Rotation taking tool-frame coordinates to hand-frame coordinates (columns: tool x, y, z in the hand frame).
 R_HAND_TOOL = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
 T_HAND_TOOL = geo.transform(R_HAND_TOOL)

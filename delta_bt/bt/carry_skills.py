@@ -13,7 +13,7 @@ from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
-from delta_bt.skills.placing import KEEP, back_spot, depth_axis, enter_under, headroom
+from delta_bt.skills.placing import KEEP, back_spot, depth_axis, enter_under, entry_length, headroom
 from delta_bt.skills.retarget import hand_yaw, transfer_pour
 from delta_bt.world.objects import ObjectModel, load_catalogue
 
@@ -89,7 +89,8 @@ class CarrySkills:
             if room < float(W[:, 2, 3].max() - W[-1, 2, 3]):
                 if room < MIN_ROOM:
                     return False, f"{what}: no room above '{held}' there ({max(room, 0.0) * 1000:.0f} mm)"
-                W = enter_under(W, room)
+                W = enter_under(W, room, entry_length(W, T_target[:2, 3], T_target[2, 3], obj.height,
+                                                      obj.footprint_radius, self.scene.fixtures))
                 T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
                 above = W[0, :3, 3]  # as reshaped: no alignment
         plan = planner.plan(self.sim.joint_positions(), T_base_ref, T_ref_tool, approach_from=above)

@@ -46,6 +46,22 @@ def enter_under(T_base_tool: np.ndarray, rise: float, entry: float = ENTRY, step
     return np.concatenate([line, T])
 
 
+def entry_length(T_base_tool: np.ndarray, xy: np.ndarray, z_bottom: float, height: float, radius: float,
+                 fixtures: dict[str, Fixture], longest: float = ENTRY, step: float = STEP) -> float:
+    """How far (m) a place's horizontal entry must reach back along the final tool axis from the
+    object's spot ``xy`` for the object to start out from under every board (plus one step), at
+    most ``longest``: an object set near a shelf's front needs a short entry, which keeps the arm
+    away from its own base."""
+    axis = np.array([T_base_tool[-1, 0, 2], T_base_tool[-1, 1, 2]])
+    if np.linalg.norm(axis) < 1e-6:
+        return longest
+    axis /= np.linalg.norm(axis)
+    for t in np.arange(0.0, longest, step):
+        if not np.isfinite(headroom(np.asarray(xy) - t * axis, z_bottom, height, radius, fixtures)):
+            return min(t + step, longest)
+    return longest
+
+
 def depth_axis(location) -> np.ndarray:
     """A shelf location's depth axis (unit, xy), pointing in from its open front: the location's own
     x axis (a shelf's depth runs along its x)."""

@@ -5,7 +5,7 @@ import numpy as np
 from test_retarget import demo_trajectory
 
 from delta_bt import geometry as geo
-from delta_bt.skills.placing import back_spot, depth_axis, enter_under, headroom
+from delta_bt.skills.placing import back_spot, depth_axis, enter_under, entry_length, headroom
 from delta_bt.skills.retarget import facing_base, hand_yaw, straighten, transfer_pour
 from delta_bt.world.scene import Fixture, Location
 
@@ -112,3 +112,13 @@ def test_a_shelf_fills_from_the_back():
     np.testing.assert_allclose(depth_axis(shelf), [1.0, 0.0])
     assert np.isclose(spot[1], 0.0) and 0.785 <= spot[0] <= 0.85 - 0.035 - 0.02 + 1e-9  # 5 mm steps
     assert shelf.contains(spot + [0.035 + 0.02, 0.0])
+
+
+def test_a_place_near_the_front_of_a_shelf_enters_only_as_far_as_it_must():
+    # The board spans x 0.55 to 0.85; the tool points along +x into the shelf.
+    fixtures = {f.name: f for f in (BOARD, FLOOR)}
+    tool = geo.transform(np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]), (0.6, 0.0, 0.1))[None]
+    near_front = entry_length(tool, np.array([0.58, 0.0]), 0.015, 0.2, 0.035, fixtures, longest=0.1, step=0.01)
+    assert np.isclose(near_front, 0.08)  # out from under 7 cm back (0.51 + 0.035 < 0.55), plus a step
+    deep = entry_length(tool, np.array([0.8, 0.0]), 0.015, 0.2, 0.035, fixtures, longest=0.1, step=0.01)
+    assert deep == 0.1

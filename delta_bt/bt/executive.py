@@ -51,6 +51,16 @@ def _robot_state(atoms: frozenset) -> RobotState:
     return RobotState(facing=facing, held=held, picked_from=picked, arm_ready=("arm-ready",) in atoms)
 
 
+def _named(header: dict) -> set[str] | None:
+    """The objects a tree file's initial state places (``at`` atoms), read before the file is
+    validated (a malformed state is reported by the loader); None when it names none."""
+    blackboard = header.get("blackboard")
+    state = blackboard.get(STATE) if isinstance(blackboard, dict) else None
+    if not isinstance(state, list):
+        return None
+    return {atom[1] for atom in state if isinstance(atom, list) and len(atom) == 3 and atom[0] == "at"} or None
+
+
 def _check_objects(tree_file: yaml_io.TreeFile, scene, path: str | Path) -> None:
     """A tree compiled for objects the scene variation does not have cannot run: say so before the
     first tick, rather than let a guard fail on them."""
@@ -83,7 +93,7 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
     header = config.read_yaml(path).data
     if not isinstance(header, dict) or "scene" not in header:
         raise ConfigError("a tree file names its scene", source=str(path), key="scene")
-    scene = load_scene(header["scene"], seed if seed is not None else header.get("seed"))
+    scene = load_scene(header["scene"], seed if seed is not None else header.get("seed"), objects=_named(header))
     domain = load_domain()
     sim = KinematicSimulator(scene)
     skills = RobotSkills(sim, SimCamera(sim, seed=seed or 0), scene, {n: o.model for n, o in scene.objects.items()},

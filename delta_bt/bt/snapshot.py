@@ -277,6 +277,7 @@ _ENCODERS = {"collision_boxes": _boxes, "waypoints": _waypoints, "path": _path, 
 def log_header(tree_path: str, instruction: str, scene, robot) -> dict:
     """The first line of an execution log: what ran, in which scene (variation) and with which robot."""
     return {"schema": LOG_SCHEMA, "version": VERSION, "tree_file": str(tree_path), "instruction": instruction,
-            "scene": {"source": scene.source, "name": scene.name, "seed": scene.seed},
+            "scene": {"source": scene.source, "name": scene.name, "seed": scene.seed,
+                      "objects": None if scene.bound is None else list(scene.bound)},
             "robot": {"directory": str(robot.directory), "joints": list(robot.config.arm_joints)},
             "started": round(time.time(), 3)}

@@ -210,7 +210,8 @@ def _world(log: RunLog):
 
     header = log.header
     try:
-        scene = load_scene(header["scene"]["source"], header["scene"].get("seed"))
+        logged = header["scene"]
+        scene = load_scene(logged["source"], logged.get("seed"), objects=logged.get("objects"))
     except ConfigError as exc:
         raise log.error(1, "scene.source", f"the logged run's scene cannot be loaded ({exc})") from None
     directory = (header.get("robot") or {}).get("directory") or scene.robot_dir

@@ -8,6 +8,7 @@ types, locations, fixtures, liquid colours) and draws the trial's variation from
 from __future__ import annotations
 
 import copy
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -127,6 +128,7 @@ class Scene:
     locations: dict[str, Location]
     objects: dict[str, PlacedObject]
     colors: ColorTable
+    bound: tuple[str, ...] | None = None  # the object names the variation was bound to (load_scene's objects)
 
     def copy_objects(self) -> dict[str, PlacedObject]:
         """A deep copy of the objects' states (models shared), for a simulator to own."""
@@ -203,13 +205,19 @@ def _shelf(spec: ShelfSpec) -> tuple[list[Fixture], list[Location]]:
     return parts, locations
 
 
-def load_scene(path: str | Path, seed: int | None = None, catalogue: dict[str, ObjectModel] | None = None) -> Scene:
+def load_scene(path: str | Path, seed: int | None = None, catalogue: dict[str, ObjectModel] | None = None,
+               objects: Collection[str] | None = None) -> Scene:
     """Load and resolve a scene file for one trial.
 
     Args:
         path: the scene YAML file.
         seed: trial seed for the declared variations; ``None`` gives the nominal scene.
         catalogue: object catalogue (default: the shipped one).
+        objects: the object names a compiled tree refers to, or ``None``. Given, they bind the
+            variation's choices: an unnamed entry with ``choices`` takes the choice so named (a named
+            entry's object keeps its name whichever type is drawn), and an ``optional`` entry is
+            present exactly when named; the seed still draws every pose.
+            So one tree runs in every variation of its scene.
     """
     path = Path(path)
     doc = config.read_yaml(path)
@@ -247,12 +255,14 @@ def load_scene(path: str | Path, seed: int | None = None, catalogue: dict[str, O
     if not (robot_dir / "robot.yaml").is_file():
         known = sorted(p.name for p in (config.CONFIG_ROOT / "robots").iterdir() if (p / "robot.yaml").is_file())
         raise doc.error(("robot",), f"unknown robot '{spec.robot}'; known: {', '.join(known)}", SceneError)
-    objects = _place_objects(spec, doc, catalogue, colors, locations, seed)
-    return Scene(spec.name, str(path), seed, spec, robot_dir, spec.mount, fixtures, locations, objects, colors)
+    bound = None if objects is None else tuple(sorted(objects))
+    placed = _place_objects(spec, doc, catalogue, colors, locations, seed, bound)
+    return Scene(spec.name, str(path), seed, spec, robot_dir, spec.mount, fixtures, locations, placed, colors, bound)
 
 
 def _place_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, ObjectModel], colors: ColorTable,
-                   locations: dict[str, Location], seed: int | None) -> dict[str, PlacedObject]:
+                   locations: dict[str, Location], seed: int | None,
+                   bound: tuple[str, ...] | None) -> dict[str, PlacedObject]:
     for i, entry in enumerate(spec.objects):
         for key, name in [("type", entry.type)] + [(("choices", k), c) for k, c in enumerate(entry.choices)]:
             if name not in catalogue:
@@ -268,7 +278,7 @@ def _place_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, Ob
                                 f"{', '.join(sorted(colors.colors))}", SceneError)
     rng = np.random.default_rng(seed) if seed is not None else None
     for _ in range(_MAX_DRAWS):
-        objects = _draw(spec, doc, catalogue, locations, rng)
+        objects = _draw(spec, doc, catalogue, locations, rng, bound)
         if not _overlapping(objects):
             return objects
         if rng is None:
@@ -278,17 +288,22 @@ def _place_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, Ob
 
 
 def _draw(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, ObjectModel], locations: dict[str, Location],
-          rng: np.random.Generator | None) -> dict[str, PlacedObject]:
+          rng: np.random.Generator | None, bound: tuple[str, ...] | None) -> dict[str, PlacedObject]:
     objects: dict[str, PlacedObject] = {}
     for i, entry in enumerate(spec.objects):
         kind = entry.type
         dx, dy, dyaw = 0.0, 0.0, 0.0
-        if rng is not None:
+        absent = False
+        if rng is not None:  # every draw is made, bound or not, so that a seed's poses stay the same
             if entry.choices:
                 kind = entry.choices[int(rng.integers(len(entry.choices)))]
             dx, dy, dyaw = (float(rng.uniform(*r)) for r in (entry.vary.x, entry.vary.y, entry.vary.yaw))
-            if entry.optional and rng.random() < 0.5:
-                continue
+            absent = entry.optional and rng.random() < 0.5
+        if bound is not None:  # an unnamed entry's choice is named by its type; a named one's stays drawn
+            kind = kind if entry.name else next((c for c in entry.choices if c in bound), kind)
+            absent = entry.optional and (entry.name or kind) not in bound
+        if absent:
+            continue
         model = catalogue[kind]
         name = entry.name or kind
         if name in objects:

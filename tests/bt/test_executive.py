@@ -48,12 +48,14 @@ def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
     assert {n["status"] for line in snapshots for n in line["behaviours"].values()} >= {"RUNNING", "SUCCESS"}
 
 
-def test_a_tree_for_objects_the_variation_lacks_is_bad_input(capsys):
+def test_a_tree_for_objects_its_scene_cannot_place_is_bad_input(capsys, tmp_path):
     from pathlib import Path
 
-    tree = Path(__file__).resolve().parents[2] / "trees" / "tight_shelf.yaml"
-    # Seed 0 of the tight shelf replaces the beaker the shipped tree was compiled for.
+    shipped = Path(__file__).resolve().parents[2] / "trees" / "tight_shelf.yaml"
+    tree = tmp_path / "tree.yaml"  # no entry of the tight shelf can be a mug
+    text = shipped.read_text().replace("beaker", "mug")
+    tree.write_text(text.replace("scene: config/", f"scene: {shipped.parents[1]}/config/"))
     assert main(["run", str(tree), "--seed", "0"]) == 2
     err = capsys.readouterr().err
-    assert "key 'blackboard./plan/state'" in err and "compiled for beaker" in err
+    assert "key 'blackboard./plan/state'" in err and "compiled for mug" in err
     assert "delta-bt compile" in err and "--seed 0" in err and "Traceback" not in err

@@ -28,3 +28,15 @@ def test_a_whole_task_succeeds(task, seed, tmp_path, capsys):
     report = json.loads(capsys.readouterr().out)
     assert code == 0 and report["success"] is True, report["failure"]
     assert report["task"] == task and report["failure"] is None
+
+
+@pytest.mark.parametrize(("task", "seed"), [("tight_shelf", 0), ("grocery_stocking", 1)])
+def test_a_shipped_tree_runs_in_a_variation_drawn_with_other_objects(task, seed, capsys):
+    # Seed 0 of the tight shelf draws a glass bottle, seed 1 of the grocery no fourth bottle: bound
+    # to the tree's objects, the variation keeps its poses and the tree's beaker and fourth bottle.
+    tree = SCENES.parents[1] / "trees" / f"{task}.yaml"
+    drawn = set(load_scene(SCENES / f"{task}.yaml", seed).objects)
+    assert drawn != set(load_scene(SCENES / f"{task}.yaml").objects)
+    code = main(["run", str(tree), "--seed", str(seed), "--json"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and report["success"] is True, report["failure"]

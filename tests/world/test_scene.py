@@ -70,6 +70,34 @@ def test_grocery_has_three_or_four_bottles():
     assert counts == {3, 4}
 
 
+@pytest.mark.parametrize(("name", "objects"), [
+    ("tight_shelf", {"beaker", "cola_bottle", "juice_bottle"}),
+    ("grocery_stocking", {"cola_bottle", "juice_bottle", "glass_bottle", "cola_bottle_2"}),
+    ("grocery_stocking", {"cola_bottle", "juice_bottle", "glass_bottle"}),
+])
+def test_a_trees_objects_bind_every_variation(name, objects):
+    # The seed still draws every pose; the tree's names pick each choice and each optional object.
+    for seed in range(10):
+        free = load_scene(SCENES / f"{name}.yaml", seed)
+        bound = load_scene(SCENES / f"{name}.yaml", seed, objects=objects)
+        assert set(bound.objects) == objects and bound.bound == tuple(sorted(objects)), seed
+        for obj in bound.objects.values():
+            assert obj.type == ("cola_bottle" if obj.name == "cola_bottle_2" else obj.name)
+            drawn = free.objects.get(obj.name) or (free.role("target") if obj.role == "target" else None)
+            if drawn is not None:  # the same entry of the scene: the same pose
+                np.testing.assert_array_equal(obj.T_world_object, drawn.T_world_object)
+    assert load_scene(SCENES / f"{name}.yaml", 0).bound is None
+
+
+def test_a_named_entry_keeps_the_seeds_choice_when_bound():
+    names = set(load_scene(SCENES / "chemical_lab.yaml").objects)
+    types = {seed: {n: o.type for n, o in load_scene(SCENES / "chemical_lab.yaml", seed, objects=names).objects.items()}
+             for seed in range(10)}
+    assert types == {seed: {n: o.type for n, o in load_scene(SCENES / "chemical_lab.yaml", seed).objects.items()}
+                     for seed in range(10)}
+    assert len({t["blue_beaker"] for t in types.values()}) > 1
+
+
 def test_json_form_has_the_documented_keys():
     data = load_scene(SCENES / "chemical_lab.yaml", 1).to_dict()
     assert {"objects", "locations", "fixtures"} <= set(data)

@@ -208,10 +208,10 @@ def _demo_record(args: argparse.Namespace) -> int:
 
 
 def _demo_parse(args: argparse.Namespace) -> int:
-    from delta_bt.skills.demo_parse import parse_demonstration
+    from delta_bt.skills.demo_parse import ParseConfig, parse_demonstration
     from delta_bt.skills.trajectory_db import DEFAULT_DB, TrajectoryDB, entry_from_parse
 
-    parsed = parse_demonstration(args.dir, progress=_progress(f"parsing {args.dir}"))
+    parsed = parse_demonstration(args.dir, ParseConfig(depth=args.depth), progress=_progress(f"parsing {args.dir}"))
     if parsed.skill != args.skill:
         raise ConfigError(f"the demonstration is of '{parsed.skill}', not '{args.skill}'", source=args.dir,
                           key="skill")
@@ -366,6 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
     parse.add_argument("dir", help="demonstration folder")
     parse.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
     parse.add_argument("--db", default=None, help="trajectory database file (default: the shipped one)")
+    parse.add_argument("--depth", default="auto", help="depth estimator (default auto: the recorded depth, else "
+                       "sgbm; a transparent object needs a stereo estimator such as sgbm)")
     parse.set_defaults(func=_demo_parse)
 
     mesh = commands.add_parser("mesh", help="the mesh database").add_subparsers(dest="action", required=True)

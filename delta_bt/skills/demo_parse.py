@@ -168,9 +168,12 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     if len(lost) > MAX_LOST_FRACTION * len(demo):
         raise PerceptionError(f"{directory}: the object was lost in {len(lost)} of {len(demo)} frames "
                               f"(first: {lost[0]}); at most {MAX_LOST_FRACTION:.0%} may be")
-    if hands[0] is None:
+    if hands[0] is None and demo.hands[0] is None:
         raise PerceptionError(f"{directory}: no hand keypoints in the first frame; a hand detector is needed "
                               "(hand_keypoints.json)")
+    if hands[0] is None:
+        raise PerceptionError(f"{directory}: frame 0: fewer than 6 of the hand's keypoints have depth from the "
+                              f"'{depth_name}' estimator; try another (raw, sgbm, completion)")
     object_poses, hand_frames = np.array(object_poses), _hand_frames(hands, K, T_table_cam)
     end = skill_end(meta.skill, object_poses)
     # The detector's keypoints are noisy frame to frame. While the hand holds the object, the two

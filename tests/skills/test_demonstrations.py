@@ -8,6 +8,7 @@ import pytest
 from delta_bt import geometry as geo
 from delta_bt.errors import ConfigError
 from delta_bt.eval.bench_demo import errors
+from delta_bt.perception.depth import PerceptionError
 from delta_bt.sim.demo_recorder import record
 from delta_bt.skills.demo_parse import parse_demonstration, steady_spin
 from delta_bt.skills.smoothing import smooth, smooth_series, subsample, whittaker_series
@@ -161,6 +162,18 @@ def test_bad_demonstration_folders(recorded, tmp_path):
         Demonstration(folder)
 
 
+def test_a_hand_without_depth_in_the_first_frame_is_named(recorded, tmp_path):
+    import shutil
+
+    folder = tmp_path / "pick"
+    shutil.copytree(recorded["pick"], folder)
+    keypoints = json.loads((folder / "hand_keypoints.json").read_text())
+    keypoints["frames"][0]["uv"] = [[-50.0, -50.0]] * 21  # detected, but off the depth map
+    (folder / "hand_keypoints.json").write_text(json.dumps(keypoints))
+    with pytest.raises(PerceptionError, match="frame 0: fewer than 6 of the hand's keypoints have depth"):
+        parse_demonstration(folder)
+
+
 def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
     from delta_bt.cli import main
 
@@ -170,6 +183,9 @@ def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
     loaded = TrajectoryDB.load(db)
     assert loaded.get("place").object == "juice_bottle" and "frame 24/24" in capsys.readouterr().err
     assert main(["demo", "parse", str(out), "--skill", "pick", "--db", str(db)]) == 2
+    assert main(["demo", "parse", str(out), "--skill", "place", "--db", str(db), "--depth", "lidar"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown depth estimator 'lidar'" in err and "sgbm" in err and "Traceback" not in err
 
 
 def test_mesh_database_add_canonicalises_and_lists(tmp_path, monkeypatch, capsys):

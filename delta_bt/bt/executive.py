@@ -61,11 +61,10 @@ def _named(header: dict) -> set[str] | None:
     return {atom[1] for atom in state if isinstance(atom, list) and len(atom) == 3 and atom[0] == "at"} or None
 
 
-def _check_objects(tree_file: yaml_io.TreeFile, scene, path: str | Path) -> None:
-    """A tree compiled for objects the scene variation does not have cannot run: say so before the
-    first tick, rather than let a guard fail on them."""
-    named = {atom[1] for atom in tree_file.blackboard.get(STATE, ()) if atom[0] == "at"}
-    missing = sorted(named - set(scene.objects))
+def _check_objects(scene, path: str | Path) -> None:
+    """A tree naming objects its scene could not place (the names its variation was bound to, from
+    :func:`_named`) cannot run: say so before the first tick, rather than let a guard fail on them."""
+    missing = sorted(set(scene.bound or ()) - set(scene.objects))
     if missing:
         instruction = scene.instruction() if scene.spec.task is not None else "INSTRUCTION"
         variation = "nominal variation" if scene.seed is None else f"variation of seed {scene.seed}"
@@ -103,7 +102,7 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
         return Skill(f"skill {action}", skills.work(action))
 
     tree_file = yaml_io.load(path, domain, factory)
-    _check_objects(tree_file, scene, path)
+    _check_objects(scene, path)
     init = problem_from_scene(scene).init  # the state of this variation of the scene
     instruction = tree_file.instruction
 

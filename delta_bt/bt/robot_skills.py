@@ -24,7 +24,6 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 
 from delta_bt import geometry as geo
@@ -39,6 +38,7 @@ from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
 from delta_bt.perception.cloud import depth_to_points
 from delta_bt.perception.lookfor import LookForResult, look_for
+from delta_bt.perception.own_view import own_pixels
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
 from delta_bt.world.collision_map import build_map, fixture_distance, remove_cylinder
@@ -67,6 +67,12 @@ PICK_RETREATS = ((0.12, 0.0), (0.06, 0.0))
 SELF_RADIUS = 0.09
 #: Cloud points within this distance (m) of a known fixture belong to it (3 sigma of the depth noise).
 FIXTURE_TOLERANCE = 0.012
+#: The stereo depth's disparity error (px, 1 sigma) the map allows for: a learned stereo network's
+#: is about half a pixel (config/perception.yaml); at 0.5 m that is 3 mm of depth, at 1 m 13 mm.
+DISPARITY_SIGMA_PX = 0.5
+#: A map voxel (2 cm) needs this many points: a surface seen at 0.5 m puts dozens in one, a stray
+#: reading one or two.
+MIN_VOXEL_POINTS = 3
 #: How much farther (m) a transparent object's points spread from it: the learned-stereo stand-in's
 #: median error on glass is about 15 mm, and its errors lie along the view (towards the background).
 GLASS_SPREAD = 0.025
@@ -146,7 +152,7 @@ class RobotSkills(CarrySkills):
                 fixtures.append(Fixture(f"object/{name}", "cylinder", (model.footprint_radius, model.height),
                                         T @ geo.transform(t=[0.0, 0.0, model.height / 2]), (0.6, 0.6, 0.9, 0.5),
                                         False))
-        self.last_map = build_map(cloud, 0.02, tuple(fixtures))
+        self.last_map = build_map(cloud, 0.02, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
         return self.last_map
 
     def _unknown(self, cloud: np.ndarray) -> np.ndarray:
@@ -193,21 +199,27 @@ class RobotSkills(CarrySkills):
         keep &= np.linalg.norm(cloud - (T_tool @ [0.0, 0.0, -0.1, 1.0])[:3], axis=1) > SELF_RADIUS
         if self.memory.held is not None:
             model = self.models[self.memory.held]
+            margin = 0.02 + (GLASS_SPREAD if model.transparent else 0.0)  # glass: its points spread
             local = geo.apply(geo.invert(T_tool @ self.memory.T_tool_held), cloud)
-            inside = (np.hypot(local[:, 0], local[:, 1]) < model.footprint_radius + 0.02) & (
-                local[:, 2] > -0.02) & (local[:, 2] < model.height + 0.02)
+            inside = (np.hypot(local[:, 0], local[:, 1]) < model.footprint_radius + margin) & (
+                local[:, 2] > -margin) & (local[:, 2] < model.height + margin)
             keep &= ~inside
         return cloud[keep]
 
     def _add_view(self, cloud: np.ndarray) -> None:
-        """Add a view's points to the map's cloud: not the robot's own, nor beyond the camera's range."""
-        near = np.linalg.norm(cloud - self._tool_pose()[:3, 3], axis=1) <= self.robot.camera.max_depth
-        self.memory.cloud = np.vstack([self.memory.cloud, self._not_self(cloud[near])])
+        """Add a view's points to the map's cloud: not the robot's own, nor beyond the camera's range,
+        nor on a known fixture within three standard deviations of the stereo depth's error at the
+        point's distance (it grows with the square of the distance: :data:`DISPARITY_SIGMA_PX`)."""
+        rng = np.linalg.norm(cloud - self._tool_pose()[:3, 3], axis=1)
+        cam = self.robot.camera
+        tolerance = np.maximum(FIXTURE_TOLERANCE, 3 * DISPARITY_SIGMA_PX * rng**2 / (cam.fx * cam.baseline))
+        keep = (rng <= cam.max_depth) & (fixture_distance(cloud, self.env.fixtures.values()) > tolerance)
+        self.memory.cloud = np.vstack([self.memory.cloud, self._not_self(cloud[keep])])
 
     def _look(self):
         frame = self.camera.capture()
         depth = self.depth.estimate(frame)
-        own = self._own_pixels(frame)
+        own = self._own_pixels(frame, depth)
         if own is not None:
             depth = np.where(own, np.nan, depth)
         self._add_view(depth_to_points(depth, frame.K, frame.T_base_left, stride=2))
@@ -220,24 +232,17 @@ class RobotSkills(CarrySkills):
         return model.footprint_radius + (0.015 if apart else FIXTURE_TOLERANCE) + (
             GLASS_SPREAD if model.transparent else 0.0)
 
-    def _own_pixels(self, frame) -> np.ndarray | None:
-        """The pixels of ``frame`` the held object covers (its model projected from the grasp, 10 px
-        wider), or None when nothing is held."""
+    def _own_pixels(self, frame, depth: np.ndarray) -> np.ndarray | None:
+        """The pixels of ``frame`` that show the held object (its model projected from the grasp, 10
+        px wider, 20 px for glass, whose rims and reflections show past its outline so near the
+        camera) or whose stereo match, by ``depth``, lands on it in the right image
+        (:func:`delta_bt.perception.own_view.own_pixels`); None when nothing is held."""
         if self.memory.held is None:
             return None
         model = self.models[self.memory.held]
         T = self._tool_pose() @ self.memory.T_tool_held
         vertices = geo.apply(geo.invert(frame.T_base_left) @ T, np.asarray(model.mesh.vertices))
-        vertices = vertices[vertices[:, 2] > 0.02]
-        h, w = frame.left.shape[:2]
-        out = np.zeros((h, w), np.uint8)
-        if len(vertices):
-            uv = np.column_stack([frame.K[0, 0] * vertices[:, 0] / vertices[:, 2] + frame.K[0, 2],
-                                  frame.K[1, 1] * vertices[:, 1] / vertices[:, 2] + frame.K[1, 2]])
-            hull = cv2.convexHull(np.clip(uv, -4 * w, 4 * w).astype(np.int32))
-            cv2.fillConvexPoly(out, hull, 1)
-            out = cv2.dilate(out, np.ones((21, 21), np.uint8))
-        return out.astype(bool)
+        return own_pixels(vertices, depth, frame.K, frame.baseline, 20 if model.transparent else 10)
 
     def _locate(self, name: str, location: str) -> LookForResult:
         """LookFor ``name`` in the current view, standing at ``location`` (the known support's height

@@ -49,15 +49,15 @@ def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: Dept
              pose_estimator, support_z: float | None = None, min_confidence: float = MIN_CONFIDENCE,
              own=None) -> LookForResult:
     """Find ``name`` (mesh ``model``) in the current view: one capture, its depth, the mask of
-    ``name`` and its pose. ``own(frame)`` gives the pixels the robot knows are its own (the object it
-    holds): they are left out of the depth (so of the cloud) and of the mask."""
+    ``name`` and its pose. ``own(frame, depth)`` gives the pixels the robot knows are its own (the object
+    it holds, by the view's depth map): they are left out of the depth (so of the cloud) and of the mask."""
     frame = camera.capture()
     depth_map = depth.estimate(frame)
-    ignore = own(frame) if own is not None else None
+    ignore = own(frame, depth_map) if own is not None else None
     if ignore is not None:  # the robot's own pixels are neither the object nor the scene
         depth_map = np.where(ignore, np.nan, depth_map)
     cloud = depth_to_points(depth_map, frame.K, frame.T_base_left, stride=2)
-    mask = segmenter.mask(frame, depth_map, name, model)
+    mask = segmenter.mask(frame, depth_map, name, model, hidden=ignore)
     if mask is not None and ignore is not None:
         mask = mask & ~ignore
     if mask is None or mask.sum() < MIN_PIXELS:

@@ -35,9 +35,11 @@ class Segmenter(ABC):
     name = ""
 
     @abstractmethod
-    def mask(self, frame: StereoFrame, depth: np.ndarray, target: str, model: ObjectModel) -> np.ndarray | None:
+    def mask(self, frame: StereoFrame, depth: np.ndarray, target: str, model: ObjectModel,
+             hidden: np.ndarray | None = None) -> np.ndarray | None:
         """Boolean mask (H, W) of ``target`` (mesh ``model``) in ``frame``'s left image, given the
-        depth estimated from it, or None when it is not seen."""
+        depth estimated from it, or None when it is not seen. ``hidden`` marks the pixels the robot
+        knows are its own (what it holds): the target may be behind them."""
 
 
 class ClassicalSegmenter(Segmenter):
@@ -145,7 +147,7 @@ class ClassicalSegmenter(Segmenter):
             return None
         return self._cost(frame, points[keep], pixels[keep], model, depth.shape)
 
-    def mask(self, frame, depth, target, model):
+    def mask(self, frame, depth, target, model, hidden=None):
         ranked = self.candidates(frame, depth, target, model)
         self.last_reason = ""
         if not ranked or ranked[0][0] > self.max_cost:
@@ -186,7 +188,7 @@ class OpenVocabularySegmenter(Segmenter):
                               "segment-anything), which delta-bt does not install; wrap your models as the "
                               "detect and segment callables instead")
 
-    def mask(self, frame, depth, target, model):
+    def mask(self, frame, depth, target, model, hidden=None):
         text = target.replace("_", " ")
         detections = [(box, score) for box, score in self.detect(frame.left, text) if score >= self.min_score]
         if not detections:

@@ -112,8 +112,9 @@ class SimOpenVocabSegmenter(Segmenter):
         self.rng = np.random.default_rng(seed)
         self.last_reason = ""
 
-    def mask(self, frame, depth, target, model):
-        ranked = self._ranked(frame, depth, target, model)
+    def mask(self, frame, depth, target, model, hidden=None):
+        hidden = np.zeros(depth.shape, bool) if hidden is None else hidden
+        ranked = self._ranked(frame, depth, target, model, hidden)
         self.last_reason = ""
         if not ranked or ranked[0][0] > self.proposals.max_cost:
             self.last_reason = f"'{target}' is not detected here (no instance of its size in view)"
@@ -131,15 +132,15 @@ class SimOpenVocabSegmenter(Segmenter):
         mask = promptable_mask(outline, model.transparent, self.errors)
         return mask if mask.any() else None
 
-    def _ranked(self, frame, depth, target, model) -> list[tuple[float, np.ndarray]]:
+    def _ranked(self, frame, depth, target, model, hidden) -> list[tuple[float, np.ndarray]]:
         """The clusters ranked by their fit to the prompt: size and colour, and whether they look
         like glass as the prompt's object is or is not (the image's transparency, as a detector sees
         it; the shared network of :mod:`delta_bt.perception.stereo_net`)."""
         from delta_bt.perception.stereo_net import transparency
 
-        glass = (transparency(frame) > 0.5) & np.isfinite(depth)  # not where the depth is withheld (own pixels)
+        glass = (transparency(frame) > 0.5) & ~hidden  # not what the robot holds
         if model.transparent:  # glass: the image's transparent regions are the proposals
-            ranked = self._glass_regions(frame, depth, glass, model)
+            ranked = self._glass_regions(frame, depth, glass, model, hidden)
         else:
             ranked = self.proposals.candidates(frame, depth, target, model)
         if not ranked:
@@ -148,14 +149,13 @@ class SimOpenVocabSegmenter(Segmenter):
         rescored = [(cost + GLASS_WEIGHT * abs(float(glass[mask].mean()) - wanted), mask) for cost, mask in ranked]
         return sorted(rescored, key=lambda c: c[0])
 
-    def _glass_regions(self, frame, depth, glass, model) -> list[tuple[float, np.ndarray]]:
+    def _glass_regions(self, frame, depth, glass, model, hidden) -> list[tuple[float, np.ndarray]]:
         """Each connected transparent region of the image, and its parts (:meth:`_split`), as (cost,
-        mask): how badly its size in the image fits ``model`` standing where the region meets a known
+        mask): how badly its size in the image (box and area) fits ``model`` standing where the region meets a known
         support (:meth:`_expected_box`), and its distance from the image's centre."""
         count, labels, stats, _ = cv2.connectedComponentsWithStats(glass.astype(np.uint8), connectivity=8)
         out = []
         h, w = glass.shape
-        hidden = ~np.isfinite(depth)  # no depth: behind what the robot holds (its pixels are withheld)
         for label in range(1, count):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
@@ -164,12 +164,14 @@ class SimOpenVocabSegmenter(Segmenter):
                 if expected is None:
                     continue
                 rows, cols = np.nonzero(region)
-                height, width = np.ptp(rows) + 1, np.ptp(cols) + 1
+                size = np.array([np.ptp(cols) + 1, np.ptp(rows) + 1, len(rows)], float)  # width, height, area
+                misfit = (size - expected) / expected
                 if (hidden & cv2.dilate(region.astype(np.uint8), _disk(3)).astype(bool)).any():
                     # partly behind what the robot holds: only a region too large is unlike the object
-                    cost = max(0.0, height - expected[1]) / expected[1] + max(0.0, width - expected[0]) / expected[0]
-                else:
-                    cost = abs(height - expected[1]) / expected[1] + abs(width - expected[0]) / expected[0]
+                    misfit = np.maximum(misfit, 0.0)
+                # the box's width and height, and how much of the silhouette the region fills (a
+                # glass's rim alone spans its whole box)
+                cost = float(np.abs(misfit).sum())
                 centre = (rows.mean() - h / 2, cols.mean() - w / 2)
                 cost += self.proposals.centre_weight * float(np.hypot(*centre) / np.hypot(h, w))
                 out.append((float(cost), region))
@@ -204,8 +206,8 @@ class SimOpenVocabSegmenter(Segmenter):
                 parts.append(part.astype(bool) & region)
         return parts
 
-    def _expected_box(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> tuple[float, float] | None:
-        """The (width, height) in px that ``model`` would fill standing where ``region`` meets a known
+    def _expected_box(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> np.ndarray | None:
+        """The (width, height, area) in px that ``model`` would fill standing where ``region`` meets a known
         support (its foot, or when the foot is ``hidden`` its top:
         :func:`delta_bt.perception.pose.standing_on_foot`), or None when no support is under it.
         Glass shows its size in the image better than in its depth."""
@@ -221,8 +223,9 @@ class SimOpenVocabSegmenter(Segmenter):
             cam = cam[cam[:, 2] > 0.05]
             if len(cam) == 0:
                 return None
-            uu, vv = K[0, 0] * cam[:, 0] / cam[:, 2], K[1, 1] * cam[:, 1] / cam[:, 2]
-            return float(np.ptp(uu)), float(np.ptp(vv))
+            uv = np.column_stack([K[0, 0] * cam[:, 0] / cam[:, 2], K[1, 1] * cam[:, 1] / cam[:, 2]])
+            hull = cv2.convexHull(uv.astype(np.float32))
+            return np.array([np.ptp(uv[:, 0]), np.ptp(uv[:, 1]), max(cv2.contourArea(hull), 1.0)])
         return None
 
 

@@ -326,8 +326,9 @@ class RobotSkills(CarrySkills):
         name = action.args[0]
         model, T_obj = self.models[name], self.memory.poses[name]
         width = min(self.robot.config.gripper.max_width, 2 * model.footprint_radius + GRASP_CLEARANCE)
-        if self.arm.open_gripper(width).reason:
-            return False, "pick: cannot open the gripper"
+        ok, why = self._open_clear(width, name)
+        if not ok:
+            return False, f"pick {name}: {why}"
         planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
                                   target=model, schedule=self._schedule(attempt), grasp=True)
         demo = self._grasp_at_band(self.db.get("pick"), model)
@@ -359,6 +360,20 @@ class RobotSkills(CarrySkills):
         self.memory.cloud = remove_cylinder(self.memory.cloud, T_obj[:2, 3], self._own_radius(model, True),
                                             (T_obj[2, 3] - 0.01, T_obj[2, 3] + model.height + 0.02))
         return ok, why
+
+    def _open_clear(self, width: float, target: str) -> tuple[bool, str]:
+        """Open the gripper to ``width`` (m); when something blocks the fingers (after a grasp of
+        ``target`` that closed on nothing, among other objects), back out the way they came in, or
+        up (the target, which the fingers were around, is no obstacle then), and open there."""
+        opened = self.arm.open_gripper(width)
+        if not opened.reason:
+            return True, ""
+        checker = MotionChecker(self.robot, self._map(without=target), self.arm.gripper_width())
+        ok, why = self._move_away(PICK_RETREATS + LIFTS, checker, "back out to open the gripper")
+        if not ok:
+            return False, f"cannot open the gripper ({opened.reason}); {why}"
+        opened = self.arm.open_gripper(width)
+        return (True, "") if not opened.reason else (False, f"cannot open the gripper: {opened.reason}")
 
     @staticmethod
     def _grasp_at_band(entry, model: ObjectModel) -> np.ndarray:

@@ -152,29 +152,27 @@ class SimOpenVocabSegmenter(Segmenter):
     def _glass_regions(self, frame, depth, glass, model, hidden) -> list[tuple[float, np.ndarray]]:
         """Each connected transparent region of the image, and its parts (:meth:`_split`), as (cost,
         mask): how badly its size in the image (box and area) fits ``model`` standing where the region meets a known
-        support (:meth:`_expected_box`), and its distance from the image's centre."""
+        support (:meth:`_misfit`), and its distance from the image's centre."""
         count, labels, stats, _ = cv2.connectedComponentsWithStats(glass.astype(np.uint8), connectivity=8)
         out = []
         h, w = glass.shape
         for label in range(1, count):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
-            for region in self._split(frame, depth, labels == label):
-                expected = self._expected_box(frame, region, model, hidden)
-                if expected is None:
+            for part in self._split(frame, depth, labels == label):
+                silhouette = self._silhouette(frame, part, model, hidden)
+                if silhouette is None:
                     continue
-                rows, cols = np.nonzero(region)
-                size = np.array([np.ptp(cols) + 1, np.ptp(rows) + 1, len(rows)], float)  # width, height, area
-                misfit = (size - expected) / expected
-                if (hidden & cv2.dilate(region.astype(np.uint8), _disk(3)).astype(bool)).any():
-                    # partly behind what the robot holds: only a region too large is unlike the object
-                    misfit = np.maximum(misfit, 0.0)
-                # the box's width and height, and how much of the silhouette the region fills (a
-                # glass's rim alone spans its whole box)
-                cost = float(np.abs(misfit).sum())
-                centre = (rows.mean() - h / 2, cols.mean() - w / 2)
-                cost += self.proposals.centre_weight * float(np.hypot(*centre) / np.hypot(h, w))
-                out.append((float(cost), region))
+                # the part, and of it what the object standing at its foot would cover when the rest
+                # lies behind: the front one of two glasses that overlap in the image
+                for region in (part, *_in_front(part, silhouette, depth, 2 * model.footprint_radius)):
+                    cost = self._misfit(region, silhouette, hidden)
+                    if cost is None:
+                        continue
+                    rows, cols = np.nonzero(region)
+                    centre = (rows.mean() - h / 2, cols.mean() - w / 2)
+                    cost += self.proposals.centre_weight * float(np.hypot(*centre) / np.hypot(h, w))
+                    out.append((float(cost), region))
         return sorted(out, key=lambda c: c[0])
 
     @staticmethod
@@ -206,27 +204,54 @@ class SimOpenVocabSegmenter(Segmenter):
                 parts.append(part.astype(bool) & region)
         return parts
 
-    def _expected_box(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> np.ndarray | None:
-        """The (width, height, area) in px that ``model`` would fill standing where ``region`` meets a known
+    @staticmethod
+    def _misfit(region: np.ndarray, silhouette: np.ndarray, hidden: np.ndarray) -> float | None:
+        """How unlike ``silhouette`` (the object standing where the region meets its support)
+        ``region`` is: the relative differences of their boxes' widths and heights and of their
+        areas (a glass's rim alone spans its whole box). A region partly behind what the robot holds
+        is unlike only where it is too large. None for a region too small to judge."""
+        if region.sum() < MIN_REGION_PX:
+            return None
+        sizes = []
+        for m in (region, silhouette):
+            rows, cols = np.nonzero(m)
+            sizes.append(np.array([np.ptp(cols) + 1, np.ptp(rows) + 1, len(rows)], float))
+        misfit = (sizes[0] - sizes[1]) / sizes[1]
+        if (hidden & cv2.dilate(region.astype(np.uint8), _disk(3)).astype(bool)).any():
+            misfit = np.maximum(misfit, 0.0)
+        return float(np.abs(misfit).sum())
+
+    def _silhouette(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> np.ndarray | None:
+        """The pixels ``model`` would cover (its projected hull) standing where ``region`` meets a known
         support (its foot, or when the foot is ``hidden`` its top:
         :func:`delta_bt.perception.pose.standing_on_foot`), or None when no support is under it.
         Glass shows its size in the image better than in its depth."""
+        from delta_bt.perception.own_view import hull_mask
         from delta_bt.perception.pose import standing_on_foot
 
         K, T = frame.K, frame.T_base_left
-        origin = T[:3, 3]
         for f in sorted((f for f in self.proposals.fixtures if f.support), key=lambda f: -f.top_z):
             base = standing_on_foot(region, K, T, f.top_z, model.footprint_radius, model.height, hidden)
             if base is None or not f.over_top(base[:2]):
                 continue
-            cam = (np.asarray(model.mesh.vertices) + base - origin) @ T[:3, :3]
+            cam = (np.asarray(model.mesh.vertices) + base - T[:3, 3]) @ T[:3, :3]
             cam = cam[cam[:, 2] > 0.05]
             if len(cam) == 0:
                 return None
-            uv = np.column_stack([K[0, 0] * cam[:, 0] / cam[:, 2], K[1, 1] * cam[:, 1] / cam[:, 2]])
-            hull = cv2.convexHull(uv.astype(np.float32))
-            return np.array([np.ptp(uv[:, 0]), np.ptp(uv[:, 1]), max(cv2.contourArea(hull), 1.0)])
+            silhouette = hull_mask(cam, K, region.shape)
+            return silhouette if silhouette.any() else None
         return None
+
+
+def _in_front(region: np.ndarray, silhouette: np.ndarray, depth: np.ndarray, gap: float) -> list[np.ndarray]:
+    """``region`` within ``silhouette`` (an object standing at the region's foot), as the one candidate,
+    when the rest of the region lies at least ``gap`` (m) farther (another object behind it, seen
+    partly); none when the rest is small or as near (the same object, taller than the silhouette)."""
+    front, rest = region & silhouette, region & ~cv2.dilate(silhouette.astype(np.uint8), _disk(3)).astype(bool)
+    near, far = depth[front & np.isfinite(depth)], depth[rest & np.isfinite(depth)]
+    if front.sum() < MIN_REGION_PX or rest.sum() < MIN_REGION_PX or len(near) < 20 or len(far) < 20:
+        return []
+    return [front] if float(np.median(far) - np.median(near)) >= gap else []
 
 
 def _lobes(region: np.ndarray, min_separation: int = 25) -> list[np.ndarray]:

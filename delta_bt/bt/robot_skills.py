@@ -142,7 +142,8 @@ class RobotSkills(CarrySkills):
         voxels of the other points seen. ``without`` (a grasp's target, a pour's container) is left
         out altogether: the planners check it as its mesh."""
         fixtures = list(self.env.fixtures.values())
-        cloud = self._unknown(self.memory.cloud) if self.collision_checking else np.zeros((0, 3))
+        # the cloud holds no fixture's points (:meth:`_add_view`): those are in the map exactly
+        cloud = self.memory.cloud if self.collision_checking else np.zeros((0, 3))
         for name, T in self.memory.poses.items() if self.collision_checking else ():
             model = self.models[name]
             apart = name in (without, self.memory.held)  # not an obstacle here
@@ -154,10 +155,6 @@ class RobotSkills(CarrySkills):
                                         False))
         self.last_map = build_map(cloud, 0.02, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
         return self.last_map
-
-    def _unknown(self, cloud: np.ndarray) -> np.ndarray:
-        """The points not on a known fixture (those are in the map exactly, as primitives)."""
-        return cloud[fixture_distance(cloud, self.env.fixtures.values()) > FIXTURE_TOLERANCE]
 
     def _tool_pose(self) -> np.ndarray:
         """``T_base_tool`` now, from the arm's joint positions and the robot model."""

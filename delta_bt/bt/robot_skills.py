@@ -14,7 +14,8 @@ into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
 * ``initpose()``: back to the home configuration.
 
 The skills with an object in the gripper (place, place back, place in front, pour) are in
-:mod:`delta_bt.bt.carry_skills`.
+:mod:`delta_bt.bt.carry_skills`; what the robot sees and keeps of its views (the collision map,
+its own pixels and points) in :mod:`delta_bt.bt.robot_view`.
 
 Every trajectory is validated before it is sent to the robot (:mod:`delta_bt.motion.validate`).
 """
@@ -29,6 +30,7 @@ import numpy as np
 from delta_bt import geometry as geo
 from delta_bt.bt.carry_skills import CarrySkills
 from delta_bt.bt.perception_stack import PerceptionStack
+from delta_bt.bt.robot_view import RobotView
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
@@ -36,17 +38,14 @@ from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
-from delta_bt.perception.cloud import depth_to_points
-from delta_bt.perception.lookfor import LookForResult, look_for
-from delta_bt.perception.own_view import own_pixels
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
-from delta_bt.world.collision_map import build_map, fixture_distance, remove_cylinder
+from delta_bt.world.collision_map import remove_cylinder
 from delta_bt.world.interfaces import World
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
 from delta_bt.world.robot_state import HOME
-from delta_bt.world.scene import Environment, Fixture, Location
+from delta_bt.world.scene import Environment, Location
 
 #: Views: the camera looks at a location from this far back (m, horizontally towards the robot) and up.
 VIEW_BACK, VIEW_UP = 0.3, 0.3
@@ -63,19 +62,6 @@ GRASP_WIDTH_TOLERANCE = 0.008
 #: allows), then back out of a compartment when there is room.
 LIFTS = ((0.0, 0.05), (0.0, 0.03), (0.0, 0.015))
 PICK_RETREATS = ((0.12, 0.0), (0.06, 0.0))
-#: Points within this distance (m) of the tool or the wrist are the robot's own gripper.
-SELF_RADIUS = 0.09
-#: Cloud points within this distance (m) of a known fixture belong to it (3 sigma of the depth noise).
-FIXTURE_TOLERANCE = 0.012
-#: The stereo depth's disparity error (px, 1 sigma) the map allows for: a learned stereo network's
-#: is about half a pixel (config/perception.yaml); at 0.5 m that is 3 mm of depth, at 1 m 13 mm.
-DISPARITY_SIGMA_PX = 0.5
-#: A map voxel (2 cm) needs this many points: a surface seen at 0.5 m puts dozens in one, a stray
-#: reading one or two.
-MIN_VOXEL_POINTS = 3
-#: How much farther (m) a transparent object's points spread from it: the learned-stereo stand-in's
-#: median error on glass is about 15 mm, and its errors lie along the view (towards the background).
-GLASS_SPREAD = 0.025
 
 
 def view_pose(robot: Robot, loc: Location) -> np.ndarray:
@@ -102,7 +88,7 @@ class Memory:
     picked_from: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-class RobotSkills(CarrySkills):
+class RobotSkills(RobotView, CarrySkills):
     """Skills on a world's robot and camera, for a scene's environment.
 
     Args:
@@ -136,26 +122,6 @@ class RobotSkills(CarrySkills):
         self.last_trajectory = None
 
     # -- helpers -------------------------------------------------------------------------------
-    def _map(self, without: str | None = None):
-        """The collision map: the known fixtures, each object the robot has located as its hull (a
-        cylinder of its widest radius, where 2 cm voxels would close the gaps between bottles) and
-        voxels of the other points seen. ``without`` (a grasp's target, a pour's container) is left
-        out altogether: the planners check it as its mesh."""
-        fixtures = list(self.env.fixtures.values())
-        # the cloud holds no fixture's points (:meth:`_add_view`): those are in the map exactly
-        cloud = self.memory.cloud if self.collision_checking else np.zeros((0, 3))
-        for name, T in self.memory.poses.items() if self.collision_checking else ():
-            model = self.models[name]
-            apart = name in (without, self.memory.held)  # not an obstacle here
-            cloud = remove_cylinder(cloud, T[:2, 3], self._own_radius(model, apart),
-                                    (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02))
-            if not apart:
-                fixtures.append(Fixture(f"object/{name}", "cylinder", (model.footprint_radius, model.height),
-                                        T @ geo.transform(t=[0.0, 0.0, model.height / 2]), (0.6, 0.6, 0.9, 0.5),
-                                        False))
-        self.last_map = build_map(cloud, 0.02, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
-        return self.last_map
-
     def _tool_pose(self) -> np.ndarray:
         """``T_base_tool`` now, from the arm's joint positions and the robot model."""
         return self.robot.tool_pose(self.arm.joint_positions())
@@ -187,68 +153,6 @@ class RobotSkills(CarrySkills):
 
     def _view_pose(self, location: str) -> np.ndarray:
         return view_pose(self.robot, self.env.locations[location])
-
-    def _not_self(self, cloud: np.ndarray) -> np.ndarray:
-        """The view's points without the robot's own gripper and the object it holds (the wrist
-        camera sees both)."""
-        T_tool = self._tool_pose()
-        keep = np.linalg.norm(cloud - T_tool[:3, 3], axis=1) > SELF_RADIUS
-        keep &= np.linalg.norm(cloud - (T_tool @ [0.0, 0.0, -0.1, 1.0])[:3], axis=1) > SELF_RADIUS
-        if self.memory.held is not None:
-            model = self.models[self.memory.held]
-            margin = 0.02 + (GLASS_SPREAD if model.transparent else 0.0)  # glass: its points spread
-            local = geo.apply(geo.invert(T_tool @ self.memory.T_tool_held), cloud)
-            inside = (np.hypot(local[:, 0], local[:, 1]) < model.footprint_radius + margin) & (
-                local[:, 2] > -margin) & (local[:, 2] < model.height + margin)
-            keep &= ~inside
-        return cloud[keep]
-
-    def _add_view(self, cloud: np.ndarray) -> None:
-        """Add a view's points to the map's cloud: not the robot's own, nor beyond the camera's range,
-        nor on a known fixture within three standard deviations of the stereo depth's error at the
-        point's distance (it grows with the square of the distance: :data:`DISPARITY_SIGMA_PX`)."""
-        rng = np.linalg.norm(cloud - self._tool_pose()[:3, 3], axis=1)
-        cam = self.robot.camera
-        tolerance = np.maximum(FIXTURE_TOLERANCE, 3 * DISPARITY_SIGMA_PX * rng**2 / (cam.fx * cam.baseline))
-        keep = (rng <= cam.max_depth) & (fixture_distance(cloud, self.env.fixtures.values()) > tolerance)
-        self.memory.cloud = np.vstack([self.memory.cloud, self._not_self(cloud[keep])])
-
-    def _look(self):
-        frame = self.camera.capture()
-        depth = self.depth.estimate(frame)
-        own = self._own_pixels(frame, depth)
-        if own is not None:
-            depth = np.where(own, np.nan, depth)
-        self._add_view(depth_to_points(depth, frame.K, frame.T_base_left, stride=2))
-
-    @staticmethod
-    def _own_radius(model: ObjectModel, apart: bool) -> float:
-        """How far (m) from a located object's axis the cloud's points are its own: its footprint and
-        the depth's noise (3 sigma), more for one about to be handled, and more again for glass, whose
-        points a learned stereo network spreads towards what it sees through it."""
-        return model.footprint_radius + (0.015 if apart else FIXTURE_TOLERANCE) + (
-            GLASS_SPREAD if model.transparent else 0.0)
-
-    def _own_pixels(self, frame, depth: np.ndarray) -> np.ndarray | None:
-        """The pixels of ``frame`` that show the held object (its model projected from the grasp, 10
-        px wider, 20 px for glass, whose rims and reflections show past its outline so near the
-        camera) or whose stereo match, by ``depth``, lands on it in the right image
-        (:func:`delta_bt.perception.own_view.own_pixels`); None when nothing is held."""
-        if self.memory.held is None:
-            return None
-        model = self.models[self.memory.held]
-        T = self._tool_pose() @ self.memory.T_tool_held
-        vertices = geo.apply(geo.invert(frame.T_base_left) @ T, np.asarray(model.mesh.vertices))
-        return own_pixels(vertices, depth, frame.K, frame.baseline, 20 if model.transparent else 10)
-
-    def _locate(self, name: str, location: str) -> LookForResult:
-        """LookFor ``name`` in the current view, standing at ``location`` (the known support's height
-        starts the pose estimate); the view's points join the map, less the object's own when it was
-        found (its hull stands for it)."""
-        result = look_for(self.camera, name, self.models[name], self.depth, self.segmenter, self.pose,
-                          support_z=self.env.locations[location].surface_z, own=self._own_pixels)
-        self._add_view(result.others if result.found and result.others is not None else result.cloud)
-        return result
 
     # -- skills --------------------------------------------------------------------------------
     def work(self, action: GroundAction):

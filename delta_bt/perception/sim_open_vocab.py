@@ -235,10 +235,7 @@ class SimOpenVocabSegmenter(Segmenter):
             if base is None or not f.over_top(base[:2]):
                 continue
             cam = (np.asarray(model.mesh.vertices) + base - T[:3, 3]) @ T[:3, :3]
-            cam = cam[cam[:, 2] > 0.05]
-            if len(cam) == 0:
-                return None
-            silhouette = hull_mask(cam, K, region.shape)
+            silhouette = hull_mask(cam, K, region.shape)  # empty when it is all behind the camera
             return silhouette if silhouette.any() else None
         return None
 

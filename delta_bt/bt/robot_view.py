@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
-from delta_bt.perception.cloud import depth_to_points
+from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.lookfor import LookForResult, look_for
 from delta_bt.perception.own_view import own_pixels
-from delta_bt.world.collision_map import build_map, fixture_distance, remove_cylinder
+from delta_bt.world.collision_map import behind_fixtures, build_map, fixture_distance, remove_cylinder
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.scene import Fixture
 
@@ -76,11 +76,15 @@ class RobotView:
     def _add_view(self, cloud: np.ndarray) -> None:
         """Add a view's points to the map's cloud: not the robot's own, nor beyond the camera's range,
         nor on a known fixture within three standard deviations of the stereo depth's error at the
-        point's distance (it grows with the square of the distance: :data:`DISPARITY_SIGMA_PX`)."""
-        rng = np.linalg.norm(cloud - self._tool_pose()[:3, 3], axis=1)
+        point's distance (it grows with the square of the distance: :data:`DISPARITY_SIGMA_PX`), nor
+        behind a known fixture as the camera sees it (a wrong match: the camera cannot see through it)."""
         cam = self.robot.camera
+        eye = self.robot.link_poses(self.arm.joint_positions())[cam.left_frame][:3, 3]
+        rng = np.linalg.norm(cloud - eye, axis=1)
         tolerance = np.maximum(FIXTURE_TOLERANCE, 3 * DISPARITY_SIGMA_PX * rng**2 / (cam.fx * cam.baseline))
-        keep = (rng <= cam.max_depth) & (fixture_distance(cloud, self.env.fixtures.values()) > tolerance)
+        fixtures = tuple(self.env.fixtures.values())
+        keep = (rng <= cam.max_depth) & (fixture_distance(cloud, fixtures) > tolerance)
+        keep[keep] &= ~behind_fixtures(cloud[keep], eye, fixtures, tolerance[keep])
         self.memory.cloud = np.vstack([self.memory.cloud, self._not_self(cloud[keep])])
 
     def _look(self):
@@ -89,6 +93,7 @@ class RobotView:
         own = self._own_pixels(frame, depth)
         if own is not None:
             depth = np.where(own, np.nan, depth)
+        depth = np.where(veil_pixels(depth), np.nan, depth)  # no veil between surfaces at depth steps
         self._add_view(depth_to_points(depth, frame.K, frame.T_base_left, stride=2))
 
     @staticmethod

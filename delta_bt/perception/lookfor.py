@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from delta_bt.perception.cloud import depth_to_points
+from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.depth import DepthEstimator
 from delta_bt.perception.pose import PoseEstimate
 from delta_bt.perception.segmentation import Segmenter
@@ -56,7 +56,8 @@ def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: Dept
     ignore = own(frame, depth_map) if own is not None else None
     if ignore is not None:  # the robot's own pixels are neither the object nor the scene
         depth_map = np.where(ignore, np.nan, depth_map)
-    cloud = depth_to_points(depth_map, frame.K, frame.T_base_left, stride=2)
+    scene = np.where(veil_pixels(depth_map), np.nan, depth_map)  # the view's cloud: no veil at depth steps
+    cloud = depth_to_points(scene, frame.K, frame.T_base_left, stride=2)
     mask = segmenter.mask(frame, depth_map, name, model, hidden=ignore)
     if mask is not None and ignore is not None:
         mask = mask & ~ignore
@@ -66,7 +67,7 @@ def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: Dept
     points = depth_to_points(depth_map, frame.K, frame.T_base_left, mask)
     estimate: PoseEstimate = pose_estimator.estimate(model, points, frame.T_base_left, support_z=support_z,
                                                      depth=depth_map, K=frame.K, mask=mask)
-    others = depth_to_points(np.where(mask, np.nan, depth_map), frame.K, frame.T_base_left, stride=2)
+    others = depth_to_points(np.where(mask, np.nan, scene), frame.K, frame.T_base_left, stride=2)
     if not estimate.ok:
         return LookForResult(name, None, 0.0, estimate.reason, cloud, depth_map, mask, others)
     if estimate.confidence < min_confidence:

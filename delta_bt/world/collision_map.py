@@ -77,6 +77,35 @@ def fixture_distance(points: np.ndarray, fixtures) -> np.ndarray:
     return nearest
 
 
+def behind_fixtures(points: np.ndarray, origin: np.ndarray, fixtures, margin: float = 0.0) -> np.ndarray:
+    """Whether each point (N, 3; m) lies behind a known box fixture as seen from ``origin`` (a
+    camera): its ray from the origin passes through the box more than ``margin`` (m) before reaching
+    it. A camera cannot see through a solid fixture, so such a point is a wrong stereo match (a
+    surface nearer than the matcher's range, say). Cylinders (thin supports) are not tested."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    origin = np.asarray(origin, dtype=float)
+    out = np.zeros(len(points), dtype=bool)
+    for f in fixtures:
+        if f.kind != "box" or not len(points):
+            continue
+        inverse = geo.invert(f.T_world_fixture)
+        o = geo.apply(inverse, origin[None])[0]
+        ray = geo.apply(inverse, points) - o  # from the camera to each point, in the box's frame
+        half = np.asarray(f.dims) / 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1, t2 = (-half - o) / ray, (half - o) / ray  # slab entries and exits, as fractions of the ray
+        t1 = np.where(ray == 0.0, np.where(np.abs(o) <= half, -np.inf, np.inf), t1)
+        t2 = np.where(ray == 0.0, np.where(np.abs(o) <= half, np.inf, -np.inf), t2)
+        enter = np.minimum(t1, t2).max(axis=1)
+        leave = np.maximum(t1, t2).min(axis=1)
+        length = np.linalg.norm(ray, axis=1)
+        # the ray is inside the box over [enter, leave]; it must leave it margin before the point
+        crossed = (np.minimum(leave, 1.0) - np.maximum(enter, 0.0)) * length
+        out |= (enter < leave) & (enter < 1.0) & (leave > 0.0) & (crossed > margin) & (
+            enter * length < length - margin)
+    return out
+
+
 def build_map(points: np.ndarray, voxel: float = 0.02, fixtures: tuple[Fixture, ...] = (), min_points: int = 1,
               ) -> CollisionMap:
     """Voxelise ``points`` (N, 3; m) at ``voxel`` (m) and merge occupied voxels into boxes.

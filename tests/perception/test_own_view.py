@@ -60,3 +60,4 @@ def test_own_pixels_are_the_left_hull_and_the_scene_pixels_matched_onto_it():
         cols, hull_cols = np.nonzero(extra[row])[0], np.nonzero(left[row])[0]
         assert cols.max() < hull_cols.min() and cols.min() >= hull_cols.min() - 95
     assert extra.sum() > 1000
+

@@ -2,9 +2,10 @@ import numpy as np
 import pytest
 from helpers import SCENES
 
+from delta_bt import geometry as geo
 from delta_bt.sim.cloud import object_cloud
-from delta_bt.world.collision_map import build_map, remove_cylinder
-from delta_bt.world.scene import load_scene
+from delta_bt.world.collision_map import behind_fixtures, build_map, remove_cylinder
+from delta_bt.world.scene import Fixture, load_scene
 
 
 def test_a_filled_block_merges_into_one_box():
@@ -44,3 +45,21 @@ def test_bad_voxel_and_empty_cloud():
     with pytest.raises(ValueError):
         build_map(np.zeros((3, 3)), voxel=0.0)
     assert build_map(np.zeros((0, 3))).boxes == ()
+
+
+def test_points_the_camera_could_only_see_through_a_known_box_are_behind_it():
+    # a 2 cm board at x = 0.5 (0.49-0.51), the camera at the origin looking along x
+    board = Fixture("board", "box", (0.02, 0.4, 0.4), geo.transform(t=[0.5, 0.0, 0.0]), (1, 1, 1, 1), False)
+    points = np.array([[0.3, 0.0, 0.0],     # in front of it
+                       [0.49, 0.0, 0.0],    # on its front face
+                       [0.495, 0.0, 0.0],   # 5 mm into it: depth noise
+                       [0.7, 0.0, 0.0],     # behind it
+                       [0.7, 0.5, 0.0],     # beside it, its ray passes the board
+                       [-0.7, 0.0, 0.0]])   # behind the camera
+    behind = behind_fixtures(points, np.zeros(3), [board], margin=0.01)
+    assert behind.tolist() == [False, False, False, True, False, False]
+    # a point 5 cm behind the board seen through it at a slant is behind too; a margin larger than
+    # the board's crossing lets it be
+    slanted = np.array([[0.55, 0.1, 0.0]])
+    assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.01).tolist() == [True]
+    assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.05).tolist() == [False]

@@ -77,11 +77,14 @@ def fixture_distance(points: np.ndarray, fixtures) -> np.ndarray:
     return nearest
 
 
-def behind_fixtures(points: np.ndarray, origin: np.ndarray, fixtures, margin: float = 0.0) -> np.ndarray:
+def behind_fixtures(points: np.ndarray, origin: np.ndarray, fixtures, margin: float = 0.0,
+                    through: float = 0.002) -> np.ndarray:
     """Whether each point (N, 3; m) lies behind a known box fixture as seen from ``origin`` (a
-    camera): its ray from the origin passes through the box more than ``margin`` (m) before reaching
-    it. A camera cannot see through a solid fixture, so such a point is a wrong stereo match (a
-    surface nearer than the matcher's range, say). Cylinders (thin supports) are not tested."""
+    camera): its ray from the origin enters the box more than ``margin`` (m, the point's own depth
+    error) before reaching it and runs more than ``through`` (m) inside it. A camera cannot see
+    through a solid fixture, so such a point is a wrong stereo match (a surface nearer than the
+    matcher's range, say, where the ray grazes a board's edge). Cylinders (thin supports) are not
+    tested."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     origin = np.asarray(origin, dtype=float)
     out = np.zeros(len(points), dtype=bool)
@@ -99,9 +102,9 @@ def behind_fixtures(points: np.ndarray, origin: np.ndarray, fixtures, margin: fl
         enter = np.minimum(t1, t2).max(axis=1)
         leave = np.maximum(t1, t2).min(axis=1)
         length = np.linalg.norm(ray, axis=1)
-        # the ray is inside the box over [enter, leave]; it must leave it margin before the point
+        # the ray is inside the box over [enter, leave] (fractions of the way to the point)
         crossed = (np.minimum(leave, 1.0) - np.maximum(enter, 0.0)) * length
-        out |= (enter < leave) & (enter < 1.0) & (leave > 0.0) & (crossed > margin) & (
+        out |= (enter < leave) & (enter < 1.0) & (leave > 0.0) & (crossed > through) & (
             enter * length < length - margin)
     return out
 

@@ -58,8 +58,10 @@ def test_points_the_camera_could_only_see_through_a_known_box_are_behind_it():
                        [-0.7, 0.0, 0.0]])   # behind the camera
     behind = behind_fixtures(points, np.zeros(3), [board], margin=0.01)
     assert behind.tolist() == [False, False, False, True, False, False]
-    # a point 5 cm behind the board seen through it at a slant is behind too; a margin larger than
-    # the board's crossing lets it be
+    # a point 5 cm behind the board seen through it at a slant is behind too; a depth error (margin)
+    # larger than its distance from the board (6 cm along the ray) lets it be; so does a ray that
+    # runs less than ``through`` inside the board (grazing its edge)
     slanted = np.array([[0.55, 0.1, 0.0]])
     assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.01).tolist() == [True]
-    assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.05).tolist() == [False]
+    assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.07).tolist() == [False]
+    assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.01, through=0.03).tolist() == [False]

@@ -18,8 +18,9 @@ def clean_blackboard():
 
 
 # With the honest perception stack (the learned-stereo and segmentation stand-ins, reconstructed
-# meshes), the chemical lab and grocery stocking do not yet succeed on these seeds (overlapping glass
-# in a view, stray glass points in the map): the issue of honest perception stays open for them.
+# meshes), the chemical lab does not yet succeed (overlapping glass in a view, spilled pours) and
+# grocery stocking succeeds on fewer than half of the held-out seeds: the issue of honest perception
+# stays open for them.
 @pytest.mark.parametrize(("task", "seed"), [("tight_shelf", 3)])
 def test_a_whole_task_succeeds(task, seed, tmp_path, capsys):
     scene = load_scene(SCENES / f"{task}.yaml", seed)

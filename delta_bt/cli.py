@@ -376,8 +376,8 @@ def build_parser() -> argparse.ArgumentParser:
     parse.add_argument("dir", help="demonstration folder")
     parse.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
     parse.add_argument("--db", default=None, help="trajectory database file (default: the shipped one)")
-    parse.add_argument("--depth", default="auto", help="depth estimator (default auto: the recorded depth, else "
-                       "sgbm; sim_learned_stereo: the learned-stereo stand-in)")
+    parse.add_argument("--depth", default="sim_learned_stereo", help="depth estimator (default: the "
+                       "learned-stereo stand-in; auto: the recorded depth, else sgbm)")
     parse.set_defaults(func=_demo_parse)
 
     mesh = commands.add_parser("mesh", help="the mesh database").add_subparsers(dest="action", required=True)

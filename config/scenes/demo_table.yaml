@@ -8,8 +8,8 @@ boxes:
   - {name: table, size: [1.2, 1.2, 0.04], position: [0.45, 0.0, -0.02], color: [0.45, 0.5, 0.55, 1.0]}
 locations:
   - {name: demo_area, surface: table, center: [0.5, 0.05], size: [0.2, 0.2]}
-  - {name: place_area, surface: table, center: [0.5, -0.18], size: [0.15, 0.15]}
-  - {name: pour_area, surface: table, center: [0.62, 0.2], size: [0.15, 0.15]}
+  - {name: place_area, surface: table, center: [0.6, 0.0], size: [0.15, 0.15]}
+  - {name: pour_area, surface: table, center: [0.4, 0.16], size: [0.15, 0.15]}
 objects:
   - {name: demonstrated, type: cola_bottle, location: demo_area, position: [0.0, 0.0]}
   - {name: container, type: mug, location: pour_area, position: [0.0, 0.0], yaw: 1.2}

@@ -35,9 +35,12 @@ from delta_bt.world.robot_config import Robot
 from delta_bt.world.scene import Fixture, load_scene
 
 SCENE = config.CONFIG_ROOT / "scenes" / "demo_table.yaml"
-#: The fixed stereo camera of the recordings: eye and look-at point (m, table frame).
-CAMERA_EYE, CAMERA_TARGET = (0.22, -0.5, 0.5), (0.56, 0.05, 0.2)
-WIDTH, HEIGHT, FPS = 320, 180, 10.0
+#: The fixed stereo camera of the recordings: eye and look-at point (m, table frame), about 0.45 m
+#: from the objects (a ZED Mini-class camera: 63 mm baseline, here 640 x 360 px, fx 320 px, the
+#: robot camera's intrinsics, at which the learned-stereo stand-in is trained and calibrated), every
+#: skill's motion in view.
+CAMERA_EYE, CAMERA_TARGET = (0.30, -0.33, 0.34), (0.48, 0.08, 0.14)
+WIDTH, HEIGHT, FPS = 640, 360, 10.0
 R_SIDE_GRASP = np.column_stack([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
 
 

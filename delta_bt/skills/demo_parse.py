@@ -1,19 +1,24 @@
 """Parsing a demonstration into object and end-effector trajectories (the paper's pipeline).
 
-Per frame: stereo depth (the configured estimator) -> the object's points (classical segmentation
-in the first frame, then the points near the tracked model) -> object pose tracking -> hand
-keypoints made metric with the stereo depth -> the paper's wrist frame. Then: trajectories in the
+Per frame: stereo depth (by default the learned-stereo stand-in, as the paper parses with
+FoundationStereo) -> hand keypoints made metric with the depth -> the object: an opaque one by
+its depth (classical segmentation in the first frame, without the veil of depth steps, then the
+points near the tracked model), a transparent one by its outline (the open-vocabulary segmenter's
+mask where it rests on the table, then the image's transparent pixels in every frame: see
+:mod:`delta_bt.skills.demo_track`) -> the paper's wrist frame. Then: trajectories in the
 action's reference frame (pick: the initial object pose; place: the final one; pour: the target
-container's pose), ending where the skill does (a pick at the grasp, a place at the release),
-subsampled every 2 cm or 5 degrees, and smoothed.
+container's pose), ending where the skill does (a pick at the grasp, its last frame at rest; a
+place at the release, its first frame at rest: the frame where the recording best fits the object
+at rest, then carried by the hand), subsampled every 2 cm or 5 degrees, and smoothed.
 
 The hand is made metric by :mod:`delta_bt.skills.hand_fit`: per frame a scale and translation of
 the detector's skeleton fitted to the depth map and the detected pixels (the scale held near the
 earlier frames'); then, since a hand keeps its size, one scale for the whole recording and every
-frame's translation are fitted together. The detector's keypoints stay noisy from frame to frame
-(a few millimetres and degrees), so: while the hand holds the object (a pick from the grasp on, a
-place up to the release, a whole pour) the hand's pose is the tracked object's composed with the
-mean grasp; the free hand's rotations are denoised over the frames.
+frame's translation are fitted together, and the keypoints are combined across their view rays
+with the detected pixels. The detector's keypoints stay noisy from frame to frame (a few
+millimetres and degrees), so: while the hand holds the object (a pick from the grasp on, a place
+up to the release, a whole pour) the hand's pose is the object's (tracked, or refined to its
+outline) composed with the mean grasp; the free hand's rotations are denoised over the frames.
 """
 
 from __future__ import annotations
@@ -25,20 +30,39 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from delta_bt import geometry as geo
-from delta_bt.perception.cloud import depth_to_points
+from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.depth import PerceptionError, make_depth_estimator
 from delta_bt.perception.pose import MeshPoseEstimator, PoseEstimate
 from delta_bt.perception.segmentation import ClassicalSegmenter
-from delta_bt.skills.hand_fit import fit_hand, fit_recording, hand_rays, start
+from delta_bt.perception.sim_open_vocab import SimOpenVocabSegmenter
+from delta_bt.perception.stereo_net import transparency
+from delta_bt.skills.demo_track import (
+    hand_pixels,
+    held_glass,
+    held_throughout,
+    refine_by_outline,
+    rest_and_held,
+    silhouette_score,
+    tracked_score,
+    upright_in_hand,
+)
+from delta_bt.skills.hand_fit import fit_hand, fit_recording, hand_rays, onto_rays, start
 from delta_bt.skills.smoothing import denoise, smooth, subsample, whittaker_series
 from delta_bt.world.demonstration import Demonstration, HandObservation
 from delta_bt.world.hand import BONES, T_HAND_TOOL, wrist_frame
 from delta_bt.world.interfaces import StereoFrame
 from delta_bt.world.objects import load_catalogue
+from delta_bt.world.scene import Fixture
 
 SUPPORT_TOLERANCE = 0.015  # m: points this close to the table plane belong to it (3 sigma of the depth noise)
 MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its pose held)
 HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
+GLASS_PROBABILITY = 0.5  # a pixel is transparent when the stereo network's probability passes this
+VEIL_PX = 2  # px: how far stereo smears a depth step (the learned-stereo model's edge bleeding)
+HAND_GROW_PX = 4  # px: the hand's pixels around its fitted bones (keypoint noise and edge bleeding)
+HELD_MAX_COST = 2.5  # the size-and-colour misfit a held object's cluster may have (a pick's on the table: 1.5)
+#: The table, the support in the table frame (z = 0 its surface), as the segmenter knows fixtures.
+TABLE = Fixture("table", "box", (4.0, 4.0, 0.02), geo.transform(t=(0.0, 0.0, -0.01)), (0.5, 0.5, 0.5, 1.0), True)
 
 
 def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
@@ -48,6 +72,8 @@ def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
     return np.vstack([keypoints, (A + s * (B - A)).reshape(-1, 3)])
 
 
+#: Each skill's reference frame. Its trajectory ends where the skill does: a pick at the grasp (its
+#: last frame at rest), a place at the release (its first frame at rest), a pour at the last frame.
 REFERENCES = {"pick": "initial object pose", "place": "final object pose", "pour": "target container pose"}
 
 
@@ -55,9 +81,9 @@ REFERENCES = {"pick": "initial object pose", "place": "final object pose", "pour
 class ParseConfig:
     """Parser settings (m, rad)."""
 
-    #: The depth estimator; "auto": the recorded camera depth when there is one, else "sgbm" (the
-    #: paper parses with FoundationStereo: ``sim_learned_stereo`` here, not yet the default, see README).
-    depth: str = "auto"
+    #: The depth estimator: by default the paper's, learned stereo (FoundationStereo; its stand-in
+    #: ``sim_learned_stereo`` here); "auto": the recorded camera depth when there is one, else "sgbm".
+    depth: str = "sim_learned_stereo"
     subsample_distance: float = 0.02
     subsample_angle: float = np.radians(5.0)
     smooth_position: float = 0.001
@@ -125,6 +151,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     K = demo.camera.K
     T_table_cam = demo.T_table_camera
     object_poses, hands, scales, container_pose, lost = [], [], [], None, []
+    views = []  # a transparent object's: per frame (frame, depth, the hand's pixels)
     for i in range(len(demo)):
         left, right = demo.images(i)
         frame_cam = StereoFrame(left, right, np.eye(4), K, demo.camera.baseline, meta.timestamps[i], demo.depth(i))
@@ -134,37 +161,35 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
         frame = StereoFrame(left, right, T_table_cam, K, demo.camera.baseline, meta.timestamps[i])
         cloud = depth_to_points(depth, K, T_table_cam)
         cloud = cloud[cloud[:, 2] > SUPPORT_TOLERANCE]  # the table is not the object
-        hands.append(_fit_frame(demo.hands[i], depth, K, scales))
+        # a held glass's pixels are not the hand's (the network tells them apart: the hand is opaque)
+        glass = transparency(frame_cam) > GLASS_PROBABILITY if model.transparent else None
+        hands.append(_fit_frame(demo.hands[i], depth, K, scales, glass))
         keypoints = None
         if hands[-1] is not None:  # nor is the hand holding it
             hand, _, (s, t) = hands[-1]
             scales.append(s)
             keypoints = geo.apply(T_table_cam, s * hand.xyz + t)
             cloud = cloud[cKDTree(_along_bones(keypoints)).query(cloud)[0] > HAND_CLEARANCE]
-        if i == 0:
-            # A held object's cluster includes the hand: accept a looser size match.
-            mask = ClassicalSegmenter(support_z=0.0, centre_weight=0.0, max_cost=1.5, ambiguity_margin=0.0).mask(
-                frame, depth, meta.object, model)
-            if mask is None:
-                raise PerceptionError(f"{directory}: the '{meta.object}' is not found in the first frame")
-            points = depth_to_points(depth, K, T_table_cam, mask)
-            points = points[points[:, 2] > SUPPORT_TOLERANCE]
-            if keypoints is not None:
-                points = points[cKDTree(_along_bones(keypoints)).query(points)[0] > HAND_CLEARANCE]
-            support = 0.0 if meta.skill == "pick" else None
-            estimate = pose.estimate(model, points, T_table_cam, support_z=support, depth=depth, K=K)
-            if meta.skill == "pour":
-                container_pose = _locate(catalogue[meta.target_object], frame, depth, pose, T_table_cam, K)
+        hidden = (hand_pixels(s * hand.xyz + t, K, depth.shape, HAND_GROW_PX) if keypoints is not None
+                  else np.zeros(depth.shape, bool))  # the hand's pixels: in front of the object
+        if model.transparent:
+            # Glass is followed by its outline, not its depth (see delta_bt.skills.demo_track).
+            views.append((frame, depth, hidden))
+        elif i == 0:
+            estimate = _first_estimate(meta, model, frame, _without_veil(depth), pose, T_table_cam, K, keypoints)
+            if not estimate.ok:
+                raise PerceptionError(f"{directory}: frame 0: {estimate.reason}")
+            object_poses.append(estimate.T_base_object)
         else:
             samples = geo.apply(object_poses[-1], pose._model(model)[0])
             near = cKDTree(samples).query(cloud, distance_upper_bound=config.gate)[0] < config.gate
             estimate = pose.track(model, cloud[near], object_poses[-1], T_table_cam)
-        if not estimate.ok:
-            if i == 0:
-                raise PerceptionError(f"{directory}: frame 0: {estimate.reason}")
-            lost.append(i)  # the object is hidden (by the hand, or out of view): hold its last pose
-            estimate = PoseEstimate(object_poses[-1], 0.0)
-        object_poses.append(estimate.T_base_object)
+            if not estimate.ok:
+                lost.append(i)  # the object is hidden (by the hand, or out of view): hold its last pose
+                estimate = PoseEstimate(object_poses[-1], 0.0)
+            object_poses.append(estimate.T_base_object)
+        if i == 0 and meta.skill == "pour":
+            container_pose = _locate(catalogue[meta.target_object], frame, depth, pose, T_table_cam, K)
         if progress is not None:
             progress(i + 1, len(demo))
     if len(lost) > MAX_LOST_FRACTION * len(demo):
@@ -176,15 +201,21 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     if hands[0] is None:
         raise PerceptionError(f"{directory}: frame 0: fewer than 6 of the hand's keypoints have depth from the "
                               f"'{depth_name}' estimator; try another (raw, sgbm, completion)")
-    object_poses, hand_frames = np.array(object_poses), _hand_frames(hands, K, T_table_cam)
-    end = skill_end(meta.skill, object_poses)
+    hand_frames = _hand_frames(hands, K, T_table_cam)
+    if model.transparent:
+        (object_poses, tracked_poses), end = _follow_glass(directory, meta, model, views, hand_frames, pose,
+                                                           T_table_cam, K)
+    else:
+        object_poses = np.array(object_poses)
+        tracked_poses = [None if i in lost else T for i, T in enumerate(object_poses)]
+        end = _opaque_end(meta.skill, object_poses, hand_frames, tracked_poses)
     # The detector's keypoints are noisy frame to frame. While the hand holds the object, the two
     # move as one: the hand's pose is the tracked object's composed with the mean grasp (a
     # symmetric object's spin about its axis, which tracking cannot see, taken from the hand).
     held = held_frames(meta.skill, end, len(object_poses))
     if model.rotationally_symmetric:
         object_poses[held] = steady_spin(object_poses[held], hand_frames[held] @ T_HAND_TOOL, config.spin_weight)
-    tracked = ~np.isin(np.flatnonzero(held), lost)
+    tracked = np.array([tracked_poses[i] is not None for i in np.flatnonzero(held)], bool)
     held_hand = _held_hand(object_poses[held], hand_frames[held], tracked)
     hand_frames = denoise(hand_frames, config.denoise_position, config.denoise_angle)  # the free hand's
     hand_frames[held] = held_hand
@@ -203,42 +234,115 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
                        "lost_frames": lost, "reference_object": meta.target_object or meta.object})
 
 
-def _fit_frame(hand: HandObservation | None, depth: np.ndarray, K: np.ndarray, scales: list[float]) -> tuple | None:
-    """``(hand, observed, (s, t))``: the frame's detected hand, its pixels and its fit (its scale held
-    near the median of the earlier frames' ``scales``); None without a hand."""
+def _without_veil(depth: np.ndarray) -> np.ndarray:
+    """``depth`` (m) without the veil that stereo smears over depth steps
+    (:func:`delta_bt.perception.cloud.veil_pixels`, :data:`VEIL_PX` wide), which would join the
+    object's cluster to what lies behind it."""
+    return np.where(veil_pixels(depth, radius=VEIL_PX), np.nan, depth)
+
+
+def _first_estimate(meta, model, frame: StereoFrame, depth: np.ndarray, pose: MeshPoseEstimator,
+                    T_table_cam: np.ndarray, K: np.ndarray, keypoints: np.ndarray | None) -> PoseEstimate:
+    """An opaque object's pose in the first frame from its depth cluster (a held object's includes the
+    hand: a looser size match), standing on the table in a pick."""
+    held = meta.skill != "pick"  # in the air, in the hand: what is left of the hand widens its cluster
+    mask = ClassicalSegmenter(support_z=0.0, centre_weight=0.0, max_cost=HELD_MAX_COST if held else 1.5,
+                              ambiguity_margin=0.0).mask(
+        frame, depth, meta.object, model)
+    if mask is None:
+        return PoseEstimate(None, 0.0, f"the '{meta.object}' is not found")
+    points = depth_to_points(depth, K, T_table_cam, mask)
+    points = points[points[:, 2] > SUPPORT_TOLERANCE]
+    if keypoints is not None:
+        points = points[cKDTree(_along_bones(keypoints)).query(points)[0] > HAND_CLEARANCE]
+    support = 0.0 if meta.skill == "pick" else None
+    return pose.estimate(model, points, T_table_cam, support_z=support, depth=depth, K=K)
+
+
+def _follow_glass(directory, meta, model, views: list, hand_frames: np.ndarray, pose: MeshPoseEstimator,
+                  T_table_cam: np.ndarray, K: np.ndarray) -> tuple[tuple[np.ndarray, list], int]:
+    """A transparent object's poses (N, 4, 4) with those refined to its outline (:func:`_outlined`),
+    and the skill's end frame (see :data:`REFERENCES`), from its rest pose (the open-vocabulary
+    segmenter's mask of it standing on the table: a pick's first frame, a place's last) or, in a
+    pour, the first frame's estimate, and the hand (:mod:`delta_bt.skills.demo_track`)."""
+    samples = pose._model(model)[0]
+    scores = [silhouette_score(samples, transparency(frame) > GLASS_PROBABILITY, hidden, K, T_table_cam)
+              for frame, _, hidden in views]
+    if meta.skill == "pour":
+        frame, depth, hidden = views[0]
+        mask = held_glass(transparency(frame) > GLASS_PROBABILITY, hidden)
+        if mask is None:
+            raise PerceptionError(f"{directory}: frame 0: no transparent region touches the hand")
+        first = upright_in_hand(mask, hand_frames[0][:3, 3], K, T_table_cam, model.height)
+        poses, end = held_throughout(first, hand_frames, scores), len(views) - 1
+        return _outlined(poses, held_frames("pour", end, len(poses)), scores, T_table_cam, model), end
+    rest = 0 if meta.skill == "pick" else len(views) - 1
+    frame, depth, hidden = views[rest]
+    segmenter = SimOpenVocabSegmenter(fixtures=(TABLE,), seed=0)
+    mask = segmenter.mask(frame, depth, meta.object, model, hidden=hidden)
+    if mask is None:
+        raise PerceptionError(f"{directory}: frame {rest}: {segmenter.last_reason}")
+    mask &= ~hidden
+    estimate = pose.estimate(model, depth_to_points(depth, K, T_table_cam, mask), T_table_cam, support_z=0.0,
+                             depth=depth, K=K, mask=mask)
+    if not estimate.ok:
+        raise PerceptionError(f"{directory}: frame {rest}: {estimate.reason}")
+    end, poses = rest_and_held(meta.skill, estimate.T_base_object, hand_frames, scores)
+    held = held_frames(meta.skill, end, len(poses)) & (np.arange(len(poses)) != end)
+    return _outlined(poses, held, scores, T_table_cam, model), end
+
+
+def _outlined(poses: np.ndarray, held: np.ndarray, scores: list, T_table_cam: np.ndarray, model
+              ) -> tuple[np.ndarray, list]:
+    """The ``held`` frames' poses refined to their outlines
+    (:func:`delta_bt.skills.demo_track.refine_by_outline`): (the poses, per frame the refined pose
+    or None), so that the hand takes its held pose from them as from an opaque object's track."""
+    refined: list = [None] * len(poses)
+    out = poses.copy()
+    for t in np.flatnonzero(held):
+        out[t] = refined[t] = refine_by_outline(poses[t], scores[t], T_table_cam, model.height / 2)
+    return out, refined
+
+
+def _opaque_end(skill: str, object_poses: np.ndarray, hand_frames: np.ndarray, tracked: list) -> int:
+    """An opaque object's end frame (see :data:`REFERENCES`): where the tracked poses best
+    fit the object at rest, then moving with the hand (:func:`delta_bt.skills.demo_track.rest_and_held`)
+    in a pick or place; a pour's last frame."""
+    if skill == "pour":
+        return len(object_poses) - 1
+    T_rest = geo.mean_pose(object_poses[:3] if skill == "pick" else object_poses[-3:])
+    end, _ = rest_and_held(skill, T_rest, hand_frames, [tracked_score(T) for T in tracked])
+    return end
+
+
+def _fit_frame(hand: HandObservation | None, depth: np.ndarray, K: np.ndarray, scales: list[float],
+               exclude: np.ndarray | None = None) -> tuple | None:
+    """``(hand, observed, (s, t))``: the frame's detected hand, its pixels (but for the ``exclude``
+    ones) and its fit (its scale held near the median of the earlier frames' ``scales``); None
+    without a hand."""
     first = start(hand, depth, K) if hand is not None else None
     if first is None:
         return None
-    observed = hand_rays(hand, depth, K)
+    observed = hand_rays(hand, depth, K, exclude)
     prior = float(np.median(scales)) if scales else None
     return hand, observed, fit_hand(hand, observed, K, prior if prior is not None else first[0], first[1], prior)
 
 
 def _hand_frames(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndarray:
     """The wrist frames (N, 4, 4; table frame) of the per-frame hand fits ``(hand, observed, (s, t))``
-    fitted again with one scale for the recording; a frame without a hand holds the previous one's."""
+    fitted again with one scale for the recording, the keypoints then combined with the detected
+    pixels (:func:`delta_bt.skills.hand_fit.onto_rays`); a frame without a hand holds the previous one's."""
     found = [(hand, observed, t) for hand, observed, (_, t) in filter(None, hands)]
     scale, ts = fit_recording(found, K, float(np.median([fit[0] for _, _, fit in filter(None, hands)])))
     fitted = iter(ts)
     frames = []
     for entry in hands:
-        frames.append(frames[-1] if entry is None else
-                      wrist_frame(geo.apply(T_table_cam, scale * entry[0].xyz + next(fitted))))
+        if entry is None:
+            frames.append(frames[-1])
+            continue
+        keypoints = onto_rays(scale * entry[0].xyz + next(fitted), entry[0].uv, K)
+        frames.append(wrist_frame(geo.apply(T_table_cam, keypoints)))
     return np.array(frames)
-
-
-def skill_end(skill: str, object_poses: np.ndarray, moved: float = 0.005) -> int:
-    """The frame a skill's trajectory ends at: a pick at the grasp (the last frame before the object
-    starts to move), a place at the release (the first frame the object reaches its final pose),
-    a pour at the end of the recording."""
-    start, final = object_poses[0, :3, 3], object_poses[-1, :3, 3]
-    if skill == "pick":
-        moving = np.flatnonzero(np.linalg.norm(object_poses[:, :3, 3] - start, axis=1) > moved)
-        return int(moving[0]) - 1 if len(moving) and moving[0] > 0 else len(object_poses) - 1
-    if skill == "place":
-        arrived = np.flatnonzero(np.linalg.norm(object_poses[:, :3, 3] - final, axis=1) <= moved)
-        return int(arrived[0]) if len(arrived) else len(object_poses) - 1
-    return len(object_poses) - 1
 
 
 def _held_hand(object_poses: np.ndarray, hand_frames: np.ndarray, tracked: np.ndarray,
@@ -274,7 +378,7 @@ def steady_spin(object_poses: np.ndarray, tool_frames: np.ndarray, weight: float
 
 def held_frames(skill: str, end: int, frames: int) -> np.ndarray:
     """Which of the ``frames`` the hand holds the object in (a mask): a pick's from the grasp on, a
-    place's up to the release, all of a pour's (``end``: :func:`skill_end`)."""
+    place's up to the release, all of a pour's (``end``: the end frame, see :data:`REFERENCES`)."""
     index = np.arange(frames)
     return {"pick": index >= end, "place": index <= end, "pour": index >= 0}[skill]
 

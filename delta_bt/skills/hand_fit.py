@@ -13,11 +13,12 @@ metric hand is ``s * xyz + t`` (camera frame), found by Gauss-Newton over two ki
   (they fix the hand's extent in the image, which the depth alone leaves free: a smaller model
   simply meets fewer rays).
 
-Both use Huber weights. The start is robust: each keypoint's pixel read with the depth map (the
-median of a 5 x 5 window, one finger radius further along the ray), scale from the median ratio of
-pairwise distances, translation from the median offset. A person's hand keeps its size through a
-recording, so :func:`fit_hand` also takes the scale as given (the parser uses the median of the
-per-frame fits) and then fits the translation alone.
+Both use Huber weights; a depth residual counts as a share of an observation, as neighbouring
+pixels share their stereo error (:data:`DEPTH_PATCH_PX`). The start is robust: each keypoint's
+pixel read with the depth map (the median of a 5 x 5 window, one finger radius further along the
+ray), scale from the median ratio of pairwise distances, translation from the median offset. A
+person's hand keeps its size through a recording, so :func:`fit_hand` also takes the scale as
+given (the parser uses the median of the per-frame fits) and then fits the translation alone.
 """
 
 from __future__ import annotations
@@ -28,21 +29,29 @@ from delta_bt.world.demonstration import HandObservation
 from delta_bt.world.hand import BONES, FINGER_RADIUS
 
 DEPTH_SIGMA = 0.004  # m: the stereo depth error at arm's length
+#: Stereo depth errors are shared by neighbouring pixels (a matching window, a network's patches of
+#: error), not independent per pixel: the depth residuals count as one observation per square of
+#: this side (px). Counted per pixel, thousands of correlated rays outvote the 21 keypoints and
+#: shrink the hand (rays the model misses cost nothing), which puts the fingertips too near the wrist.
+DEPTH_PATCH_PX = 7
 PIXEL_SIGMA = 2.0  # px: the detector's keypoint error
+KEYPOINT_SIGMA = 0.003  # m: the detector's error of a wrist-relative 3D keypoint (WiLoR-class)
 GATES = (0.015, 0.015, 0.015, 0.008)  # m, per iteration (the last repeats)
 MIN_FACING = 0.3  # the cosine between a ray and the surface normal below which a hit is edge-on
 BOX_MARGIN = 8  # px around the keypoints
 SCALE_SIGMA = 0.03  # how far one frame's scale may stray from the recording's so far
 
 
-def hand_rays(hand: HandObservation, depth: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit rays (N, 3; camera frame) and measured ranges (N,) of the pixels with depth in the hand's box."""
+def hand_rays(hand: HandObservation, depth: np.ndarray, K: np.ndarray, exclude: np.ndarray | None = None,
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Unit rays (N, 3; camera frame) and measured ranges (N,) of the pixels with depth in the hand's
+    box, but for the ``exclude`` pixels (known not to be the hand, e.g. a held glass's)."""
     h, w = depth.shape
     u0, v0 = np.maximum(np.floor(hand.uv.min(axis=0)).astype(int) - BOX_MARGIN, 0)
     u1, v1 = np.minimum(np.ceil(hand.uv.max(axis=0)).astype(int) + BOX_MARGIN, (w - 1, h - 1))
     v, u = np.mgrid[v0:v1 + 1, u0:u1 + 1]
     z = depth[v, u]
-    ok = np.isfinite(z)
+    ok = np.isfinite(z) if exclude is None else np.isfinite(z) & ~exclude[v, u]
     rays = np.column_stack([(u[ok] - K[0, 2]) / K[0, 0], (v[ok] - K[1, 2]) / K[1, 1], np.ones(ok.sum())])
     points = rays * z[ok, None]
     ranges = np.linalg.norm(points, axis=1)
@@ -134,7 +143,7 @@ def normal_equations(hand: HandObservation, observed: tuple[np.ndarray, np.ndarr
     J = np.vstack([np.column_stack([J_s, J_t]), np.column_stack([np.einsum("kij,kj->ki", P, rel).ravel(),
                                                                   P.reshape(-1, 3)])])
     r = np.concatenate([residual[keep], e])
-    W = np.concatenate([_huber(residual[keep], DEPTH_SIGMA), _huber(e, PIXEL_SIGMA)])
+    W = np.concatenate([_huber(residual[keep], DEPTH_SIGMA) / DEPTH_PATCH_PX**2, _huber(e, PIXEL_SIGMA)])
     return J.T @ (J * W[:, None]) + 1e-6 * np.eye(4), J.T @ (W * r)
 
 
@@ -179,3 +188,18 @@ def fit_recording(frames: list[tuple[HandObservation, tuple[np.ndarray, np.ndarr
         if abs(ds) < 1e-6:
             break
     return s, ts
+
+
+def onto_rays(points_cam: np.ndarray, uv: np.ndarray, K: np.ndarray, point_sigma: float = KEYPOINT_SIGMA,
+              pixel_sigma: float = PIXEL_SIGMA) -> np.ndarray:
+    """The fitted keypoints (N, 3; m, camera frame) moved across their view rays towards the
+    detected pixels ``uv`` (N, 2), by inverse-variance weighting: a fitted point carries the
+    detector's 3D error (``point_sigma``, m), a detected pixel its 2D error (``pixel_sigma``, px,
+    ``pixel_sigma * z / fx`` m across the ray at range z). Along the ray the point stays as fitted
+    (the depth fixed it); across it the two estimates of the same joint are combined."""
+    p = np.asarray(points_cam, dtype=float)
+    z = p[:, 2]
+    on_ray = np.column_stack([(uv[:, 0] - K[0, 2]) / K[0, 0] * z, (uv[:, 1] - K[1, 2]) / K[1, 1] * z, z])
+    across = (pixel_sigma * z / K[0, 0]) ** 2
+    weight = point_sigma**2 / (point_sigma**2 + across)  # of the pixel's estimate
+    return p + weight[:, None] * (on_ray - p)

@@ -139,10 +139,12 @@ def entry_from_parse(parsed, source: str) -> TrajectoryEntry:
 
 def build(demos: Path = DEFAULT_DEMOS, progress=None) -> TrajectoryDB:
     """Parse the demonstrations ``demos/<skill>`` of every skill into a database."""
-    from delta_bt.skills.demo_parse import parse_demonstration
+    from delta_bt.skills.demo_parse import ParseConfig, parse_demonstration
 
     db = TrajectoryDB()
     for skill in SKILLS:
         folder = Path(demos) / skill
-        db.put(entry_from_parse(parse_demonstration(folder, progress=progress), f"demos/{skill}"))
+        # the shipped recordings (of an opaque bottle) are parsed with the depth they were recorded with
+        parsed = parse_demonstration(folder, ParseConfig(depth="auto"), progress=progress)
+        db.put(entry_from_parse(parsed, f"demos/{skill}"))
     return db

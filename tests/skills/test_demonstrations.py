@@ -10,7 +10,7 @@ from delta_bt.errors import ConfigError
 from delta_bt.eval.bench_demo import errors
 from delta_bt.perception.depth import PerceptionError
 from delta_bt.sim.demo_recorder import record
-from delta_bt.skills.demo_parse import parse_demonstration, steady_spin
+from delta_bt.skills.demo_parse import ParseConfig, parse_demonstration, steady_spin
 from delta_bt.skills.smoothing import smooth, smooth_series, subsample, whittaker_series
 from delta_bt.skills.trajectory_db import DEFAULT_DB, TrajectoryDB, build
 from delta_bt.world.demonstration import Demonstration
@@ -89,21 +89,42 @@ def recorded(tmp_path_factory):
     return {skill: record(skill, "cola_bottle", out / skill, seed=3) for skill in ("pick", "place", "pour")}
 
 
+@pytest.fixture(scope="module")
+def recorded_glass(tmp_path_factory):
+    out = tmp_path_factory.mktemp("glass_demos")
+    return {skill: record(skill, "beaker", out / skill, seed=3) for skill in ("pick", "place", "pour")}
+
+
 @pytest.mark.parametrize("skill", ["pick", "place", "pour"])
 def test_recorded_then_parsed_reproduces_the_script(recorded, skill):
-    parsed = parse_demonstration(recorded[skill])
+    parsed = parse_demonstration(recorded[skill], ParseConfig(depth="auto"))  # the camera's own depth
     truth = json.loads((recorded[skill] / "truth.json").read_text())
     true_obj = np.array(truth["object_poses"])
     pos = [np.linalg.norm(a[:3, 3] - b[:3, 3]) for a, b in zip(parsed.object_poses, true_obj)]
     axis = [np.arccos(np.clip(a[:3, 2] @ b[:3, 2], -1.0, 1.0)) for a, b in zip(parsed.object_poses, true_obj)]
     # Object trajectory: median within 4 mm and 1.5 deg (measured here: 0.5 to 3.5 mm, 0.1 to 1.2 deg).
     assert np.median(pos) <= 0.004 and np.degrees(np.median(axis)) <= 1.5
-    # The end-effector trajectory, from noisy 320 x 180 keypoints: median within 6 mm and 3.5 deg
-    # (measured with seed 3: pick 4.7 mm 2.0 deg, place 1.8 mm 1.4 deg, pour 4.5 mm 2.1 deg).
+    # The end-effector trajectory, from noisy keypoints (1.5 px, 3 mm): median within 6 mm and 4.5 deg
+    # (measured with seed 3: pick 1.7 mm 3.9 deg; the rotation is the keypoints', which depth does not fix).
     ee_pos, ee_rot, _ = errors(recorded[skill], parsed)
-    assert np.median(ee_pos) <= 6.0 and np.median(ee_rot) <= 3.5
+    assert np.median(ee_pos) <= 6.0 and np.median(ee_rot) <= 4.5
     assert parsed.reference == {"pick": "initial object pose", "place": "final object pose",
                                 "pour": "target container pose"}[skill]
+    assert len(parsed.times) >= 5 and np.all(np.diff(parsed.times) > 0)
+
+
+@pytest.mark.parametrize("object_type", ["cola_bottle", "beaker"])
+@pytest.mark.parametrize("skill", ["pick", "place", "pour"])
+def test_opaque_and_glass_demonstrations_parse_with_the_default_learned_stereo(recorded, recorded_glass,
+                                                                             object_type, skill):
+    folder = (recorded if object_type == "cola_bottle" else recorded_glass)[skill]
+    parsed = parse_demonstration(folder)
+    assert parsed.parameters["depth"] == "sim_learned_stereo" and parsed.parameters["lost_frames"] == []
+    ee_pos, ee_rot, obj = errors(folder, parsed)
+    # Measured with seed 3 (mm, deg; end effector, then object): cola bottle pick 2.6 4.2 4.6, place
+    # 2.7 2.3 4.3, pour 4.1 3.2 7.2; beaker pick 2.5 4.4 5.7, place 3.8 4.4 17, pour 5.9 5.0 13.
+    assert np.median(ee_pos) <= 7.0 and np.median(ee_rot) <= 6.0
+    assert np.median(obj) <= (20.0 if object_type == "beaker" else 10.0)
     assert len(parsed.times) >= 5 and np.all(np.diff(parsed.times) > 0)
 
 
@@ -234,7 +255,7 @@ def test_hand_detector_adapter_writes_keypoints_the_parser_reads(recorded, tmp_p
         return h.uv, h.xyz, h.score
 
     detect_hands(folder, detector)
-    assert len(calls) == 26 and calls[0] == (180, 320, 3)
+    assert len(calls) == 26 and calls[0] == (360, 640, 3)
     again = Demonstration(folder).hands
     np.testing.assert_allclose(again[5].uv, recorded_hands[5].uv)
     with pytest.raises(PerceptionError, match="no hand detector"):

@@ -151,7 +151,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     K = demo.camera.K
     T_table_cam = demo.T_table_camera
     object_poses, hands, scales, container_pose, lost = [], [], [], None, []
-    views = []  # a transparent object's: per frame (frame, depth, the hand's pixels)
+    views = []  # a transparent object's: per frame (frame, depth, the hand's pixels, the glass pixels)
     for i in range(len(demo)):
         left, right = demo.images(i)
         frame_cam = StereoFrame(left, right, np.eye(4), K, demo.camera.baseline, meta.timestamps[i], demo.depth(i))
@@ -170,11 +170,11 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
             scales.append(s)
             keypoints = geo.apply(T_table_cam, s * hand.xyz + t)
             cloud = cloud[cKDTree(_along_bones(keypoints)).query(cloud)[0] > HAND_CLEARANCE]
-        hidden = (hand_pixels(s * hand.xyz + t, K, depth.shape, HAND_GROW_PX) if keypoints is not None
-                  else np.zeros(depth.shape, bool))  # the hand's pixels: in front of the object
         if model.transparent:
             # Glass is followed by its outline, not its depth (see delta_bt.skills.demo_track).
-            views.append((frame, depth, hidden))
+            hidden = (hand_pixels(s * hand.xyz + t, K, depth.shape, HAND_GROW_PX) if keypoints is not None
+                      else np.zeros(depth.shape, bool))  # the hand's pixels: in front of the object
+            views.append((frame, depth, hidden, glass))
         elif i == 0:
             estimate = _first_estimate(meta, model, frame, _without_veil(depth), pose, T_table_cam, K, keypoints)
             if not estimate.ok:
@@ -266,18 +266,17 @@ def _follow_glass(directory, meta, model, views: list, hand_frames: np.ndarray, 
     segmenter's mask of it standing on the table: a pick's first frame, a place's last) or, in a
     pour, the first frame's estimate, and the hand (:mod:`delta_bt.skills.demo_track`)."""
     samples = pose._model(model)[0]
-    scores = [silhouette_score(samples, transparency(frame) > GLASS_PROBABILITY, hidden, K, T_table_cam)
-              for frame, _, hidden in views]
+    scores = [silhouette_score(samples, glass, hidden, K, T_table_cam) for _, _, hidden, glass in views]
     if meta.skill == "pour":
-        frame, depth, hidden = views[0]
-        mask = held_glass(transparency(frame) > GLASS_PROBABILITY, hidden)
+        _, _, hidden, glass = views[0]
+        mask = held_glass(glass, hidden)
         if mask is None:
             raise PerceptionError(f"{directory}: frame 0: no transparent region touches the hand")
         first = upright_in_hand(mask, hand_frames[0][:3, 3], K, T_table_cam, model.height)
         poses, end = held_throughout(first, hand_frames, scores), len(views) - 1
         return _outlined(poses, held_frames("pour", end, len(poses)), scores, T_table_cam, model), end
     rest = 0 if meta.skill == "pick" else len(views) - 1
-    frame, depth, hidden = views[rest]
+    frame, depth, hidden, _ = views[rest]
     segmenter = SimOpenVocabSegmenter(fixtures=(TABLE,), seed=0)
     mask = segmenter.mask(frame, depth, meta.object, model, hidden=hidden)
     if mask is None:

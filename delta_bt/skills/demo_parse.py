@@ -31,7 +31,7 @@ from scipy.spatial import cKDTree
 
 from delta_bt import geometry as geo
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
-from delta_bt.perception.depth import PerceptionError, make_depth_estimator
+from delta_bt.perception.depth import PerceptionError, SimLearnedStereo, make_depth_estimator
 from delta_bt.perception.pose import MeshPoseEstimator, PoseEstimate
 from delta_bt.perception.segmentation import ClassicalSegmenter
 from delta_bt.perception.sim_open_vocab import SimOpenVocabSegmenter
@@ -57,7 +57,7 @@ from delta_bt.world.scene import Fixture
 SUPPORT_TOLERANCE = 0.015  # m: points this close to the table plane belong to it (3 sigma of the depth noise)
 MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its pose held)
 HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
-GLASS_PROBABILITY = 0.5  # a pixel is transparent when the stereo network's probability passes this
+GLASS_PROBABILITY = SimLearnedStereo.GLASS_PROBABILITY  # a pixel is glass past this network probability
 VEIL_PX = 2  # px: how far stereo smears a depth step (the learned-stereo model's edge bleeding)
 HAND_GROW_PX = 4  # px: the hand's pixels around its fitted bones (keypoint noise and edge bleeding)
 HELD_MAX_COST = 2.5  # the size-and-colour misfit a held object's cluster may have (a pick's on the table: 1.5)
@@ -304,9 +304,9 @@ def _outlined(poses: np.ndarray, held: np.ndarray, scores: list, T_table_cam: np
 
 
 def _opaque_end(skill: str, object_poses: np.ndarray, hand_frames: np.ndarray, tracked: list) -> int:
-    """An opaque object's end frame (see :data:`REFERENCES`): where the tracked poses best
-    fit the object at rest, then moving with the hand (:func:`delta_bt.skills.demo_track.rest_and_held`)
-    in a pick or place; a pour's last frame."""
+    """An opaque object's end frame (see :data:`REFERENCES`): where the tracked poses best fit the
+    object at rest (the mean of its first three poses in a pick, its last three in a place), then
+    moving with the hand (:func:`delta_bt.skills.demo_track.rest_and_held`); a pour's last frame."""
     if skill == "pour":
         return len(object_poses) - 1
     T_rest = geo.mean_pose(object_poses[:3] if skill == "pick" else object_poses[-3:])

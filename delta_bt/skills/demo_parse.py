@@ -151,7 +151,9 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     K = demo.camera.K
     T_table_cam = demo.T_table_camera
     object_poses, hands, scales, container_pose, lost = [], [], [], None, []
-    views = []  # a transparent object's: per frame (frame, depth, the hand's pixels, the glass pixels)
+    # a transparent object's, per frame: (frame, depth at a rest frame (the first, the last) else None,
+    # the hand's pixels, the glass pixels)
+    views = []
     for i in range(len(demo)):
         left, right = demo.images(i)
         frame_cam = StereoFrame(left, right, np.eye(4), K, demo.camera.baseline, meta.timestamps[i], demo.depth(i))
@@ -174,7 +176,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
             # Glass is followed by its outline, not its depth (see delta_bt.skills.demo_track).
             hidden = (hand_pixels(s * hand.xyz + t, K, depth.shape, HAND_GROW_PX) if keypoints is not None
                       else np.zeros(depth.shape, bool))  # the hand's pixels: in front of the object
-            views.append((frame, depth, hidden, glass))
+            views.append((frame, depth if i in (0, len(demo) - 1) else None, hidden, glass))
         elif i == 0:
             estimate = _first_estimate(meta, model, frame, _without_veil(depth), pose, T_table_cam, K, keypoints)
             if not estimate.ok:

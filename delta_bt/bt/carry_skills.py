@@ -14,7 +14,7 @@ from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
 from delta_bt.skills.placing import KEEP, back_spot, depth_axis, enter_under, entry_length, headroom
-from delta_bt.skills.retarget import hand_yaw, transfer_pour
+from delta_bt.skills.retarget import hand_yaw, transfer_pour, upright_over_spout
 from delta_bt.world.objects import ObjectModel, load_catalogue
 
 #: A placed object is released this far (m) above its support: touching it would be a collision, and
@@ -75,6 +75,7 @@ class CarrySkills:
             demo_obj = catalogue.get(entry.object, obj)
             demo = transfer_pour(demo, demo_obj.height, demo_obj.rim_inner_radius, demo_ref.height,
                                  obj.height, obj.rim_inner_radius, reference.height)
+            demo = upright_over_spout(demo, obj.rim_inner_radius, obj.height)  # before it moves away
         # tool poses in the reference frame that move the held object as demonstrated
         T_ref_tool = np.einsum("nij,jk->nik", demo, T_obj_tool)
         tracking = POUR_TRACKING if skill == "pour" else TrackingConfig()

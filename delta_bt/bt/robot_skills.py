@@ -40,7 +40,6 @@ from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
-from delta_bt.world.collision_map import remove_cylinder
 from delta_bt.world.interfaces import World
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
@@ -49,10 +48,20 @@ from delta_bt.world.scene import Environment, Location
 
 #: Views: the camera looks at a location from this far back (m, horizontally towards the robot) and up.
 VIEW_BACK, VIEW_UP = 0.3, 0.3
+#: ... at a point this high (m) over the location's surface; with an object in the gripper (eye in
+#: hand: it fills the image's lower part, with the 20 px its own-pixel mask adds for glass) at the
+#: surface itself, which raises the scene about 40 px in the image, so that what stands at the
+#: location shows its foot above what the robot holds.
+VIEW_AIM, VIEW_AIM_HOLDING = 0.08, 0.0
 #: Opening beyond the object's diameter when approaching a grasp (m): 4 mm each side, twice the
 #: last-inch tracking tolerance (2 mm) and ten times the median pose error. The 10 mm fingers must
 #: also fit between the object and a tight shelf's divider (12.5-19.5 mm).
 GRASP_CLEARANCE = 0.008
+#: Opening beyond the object's diameter tried first (m), where the space around it allows (the
+#: approach validated at that width): 15 mm each side lets the fingers pass a glass whose outline-
+#: based pose is off sideways by up to a centimetre (the learned segmenter's edge bleeds a few pixels
+#: on one side), where :data:`GRASP_CLEARANCE` alone would put a finger into its wall.
+GRASP_WIDE_CLEARANCE = 0.03
 #: A grasp holds the object asked for when the fingers stop within this much (m) of its width at the
 #: grasp band: the mesh database's reconstructions are a few percent off in scale (about 3 mm on a
 #: 70 mm body), and another object or a fixture between the fingers would stop them far from it.
@@ -64,17 +73,32 @@ LIFTS = ((0.0, 0.05), (0.0, 0.03), (0.0, 0.015))
 PICK_RETREATS = ((0.12, 0.0), (0.06, 0.0))
 
 
-def view_pose(robot: Robot, loc: Location) -> np.ndarray:
+def grasp_openings(diameter: float, stroke: float, transparent: bool = True) -> tuple[float, ...]:
+    """The finger openings (m) a grasp of an object ``diameter`` wide tries, widest first: for a
+    ``transparent`` one, whose outline-based pose may be a centimetre off, with
+    :data:`GRASP_WIDE_CLEARANCE`; then with :data:`GRASP_CLEARANCE` (an opaque object's pose is
+    within a millimetre or two, and wider fingers only sweep closer to its neighbours); each within
+    the gripper's ``stroke`` (the wide one only when it is wider)."""
+    least = min(stroke, diameter + GRASP_CLEARANCE)
+    wide = min(stroke, diameter + GRASP_WIDE_CLEARANCE)
+    return (wide, least) if transparent and wide > least + 1e-6 else (least,)
+
+
+def tool_camera(robot: Robot) -> np.ndarray:
+    """``T_tool_cam``: the left camera's optical frame in the tool frame (eye in hand: fixed)."""
+    return geo.invert(robot.tool_pose(np.zeros(robot.dof))) @ robot.link_poses(
+        np.zeros(robot.dof))[robot.camera.left_frame]
+
+
+def view_pose(robot: Robot, loc: Location, aim: float = VIEW_AIM) -> np.ndarray:
     """The tool pose (base frame) whose camera looks at ``loc`` from :data:`VIEW_BACK` back (towards
-    the robot) and :data:`VIEW_UP` up, at a point 8 cm above its surface."""
-    target = np.array([loc.center[0], loc.center[1], loc.surface_z + 0.08])
+    the robot) and :data:`VIEW_UP` up from a point 8 cm above its surface, at the point ``aim`` (m)
+    above its surface (:data:`VIEW_AIM_HOLDING` with an object in the gripper)."""
+    target = np.array([loc.center[0], loc.center[1], loc.surface_z + VIEW_AIM])
     toward = target[:2] / max(np.linalg.norm(target[:2]), 1e-9)
     eye = target - np.array([*toward * VIEW_BACK, -VIEW_UP])
-    R = geo.look_at(eye, target)[:3, :3]
-    # camera's optical frame -> tool frame (the camera looks along the tool's z)
-    T_tool_cam = geo.invert(robot.tool_pose(np.zeros(robot.dof))) @ robot.link_poses(
-        np.zeros(robot.dof))[robot.camera.left_frame]
-    return geo.transform(R, eye) @ geo.invert(T_tool_cam)
+    R = geo.look_at(eye, np.array([loc.center[0], loc.center[1], loc.surface_z + aim]))[:3, :3]
+    return geo.transform(R, eye) @ geo.invert(tool_camera(robot))
 
 
 @dataclass
@@ -83,6 +107,8 @@ class Memory:
 
     poses: dict[str, np.ndarray] = field(default_factory=dict)
     cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    #: The camera position each of ``cloud``'s points was seen from (N, 3; base frame, m).
+    eyes: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     held: str | None = None
     T_tool_held: np.ndarray | None = None
     picked_from: dict[str, np.ndarray] = field(default_factory=dict)
@@ -152,7 +178,8 @@ class RobotSkills(RobotView, CarrySkills):
         return self._run(time_parameterize(path.path, self.robot.velocity_limits), checker, what)
 
     def _view_pose(self, location: str) -> np.ndarray:
-        return view_pose(self.robot, self.env.locations[location])
+        aim = VIEW_AIM if self.memory.held is None else VIEW_AIM_HOLDING
+        return view_pose(self.robot, self.env.locations[location], aim)
 
     # -- skills --------------------------------------------------------------------------------
     def work(self, action: GroundAction):
@@ -226,17 +253,22 @@ class RobotSkills(RobotView, CarrySkills):
     def _pick(self, action, attempt):
         name = action.args[0]
         model, T_obj = self.models[name], self.memory.poses[name]
-        width = min(self.robot.config.gripper.max_width, 2 * model.footprint_radius + GRASP_CLEARANCE)
-        ok, why = self._open_clear(width, name)
+        widths = grasp_openings(2 * model.footprint_radius, self.robot.config.gripper.max_width, model.transparent)
+        ok, why = self._open_clear(widths[-1], name)
         if not ok:
             return False, f"pick {name}: {why}"
-        planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
-                                  target=model, schedule=self._schedule(attempt), grasp=True)
         demo = self._grasp_at_band(self.db.get("pick"), model)
-        plan = planner.plan(self.arm.joint_positions(), T_obj, demo)
+        for width in widths:  # the widest whose motion is free (and whose fingers open here)
+            planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
+                                      target=model, schedule=self._schedule(attempt), grasp=True)
+            plan = planner.plan(self.arm.joint_positions(), T_obj, demo)
+            if plan.ok and (width == widths[-1] or not self.arm.open_gripper(width).reason):
+                break
         self.last_waypoints = (T_obj @ demo, plan.waypoints)
         if not plan.ok:
             return False, f"pick {name}: {plan.reason[:300]}"
+        if self.arm.gripper_width() > width + 1e-4:  # a wider try opened the fingers, then failed
+            self.arm.open_gripper(width)
         for trajectory, checker_map, what in ((plan.approach, self._map(without=name), "approach"),
                                               (plan.follow, self._map(without=name), "last inch")):
             checker = MotionChecker(self.robot, checker_map, width, target=(model, T_obj))
@@ -258,8 +290,7 @@ class RobotSkills(RobotView, CarrySkills):
         if ok:  # out the way the fingers came in, when the space behind allows (a shelf compartment)
             self._move_away(PICK_RETREATS, checker, f"pick {name}: retreat")
         # The object has left its place: forget its points in the map.
-        self.memory.cloud = remove_cylinder(self.memory.cloud, T_obj[:2, 3], self._own_radius(model, True),
-                                            (T_obj[2, 3] - 0.01, T_obj[2, 3] + model.height + 0.02))
+        self._forget(T_obj, model)
         return ok, why
 
     def _open_clear(self, width: float, target: str) -> tuple[bool, str]:

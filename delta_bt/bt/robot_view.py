@@ -14,8 +14,8 @@ import numpy as np
 from delta_bt import geometry as geo
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.lookfor import LookForResult, look_for
-from delta_bt.perception.own_view import own_pixels
-from delta_bt.world.collision_map import behind_fixtures, build_map, fixture_distance, remove_cylinder
+from delta_bt.perception.own_view import hull_mask, own_pixels
+from delta_bt.world.collision_map import behind_fixtures, build_map, fixture_distance, inside_cylinder, seen_through
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.scene import Fixture
 
@@ -32,6 +32,12 @@ MIN_VOXEL_POINTS = 3
 #: How much farther (m) a transparent object's points spread from it: the learned-stereo stand-in's
 #: median error on glass is about 15 mm, and its errors lie along the view (towards the background).
 GLASS_SPREAD = 0.025
+#: How far (m) in front of a glass object, along the rays that see it, its points may be: the
+#: stand-in's errors on glass come in patches, one pixel in a hundred 56-58 mm too near and one in
+#: a thousand 69-74 mm (percentiles over the chemical lab's glass in two views, seeds 2000 and
+#: 2003); such a patch stands in the map as a phantom that the wrist camera meets when the gripper
+#: lifts or sets down the object.
+GLASS_NEAR = 0.075
 
 
 class RobotView:
@@ -46,16 +52,16 @@ class RobotView:
         fixtures = list(self.env.fixtures.values())
         # the cloud holds no fixture's points (:meth:`_add_view`): those are in the map exactly
         cloud = self.memory.cloud if self.collision_checking else np.zeros((0, 3))
+        keep = np.ones(len(cloud), bool)
         for name, T in self.memory.poses.items() if self.collision_checking else ():
             model = self.models[name]
             apart = name in (without, self.memory.held)  # not an obstacle here
-            cloud = remove_cylinder(cloud, T[:2, 3], self._own_radius(model, apart),
-                                    (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02))
+            keep &= ~self._own_points(cloud, self.memory.eyes, T, model, apart)
             if not apart:
                 fixtures.append(Fixture(f"object/{name}", "cylinder", (model.footprint_radius, model.height),
                                         T @ geo.transform(t=[0.0, 0.0, model.height / 2]), (0.6, 0.6, 0.9, 0.5),
                                         False))
-        self.last_map = build_map(cloud, 0.02, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
+        self.last_map = build_map(cloud[keep], 0.02, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
         return self.last_map
 
     def _not_self(self, cloud: np.ndarray) -> np.ndarray:
@@ -85,7 +91,9 @@ class RobotView:
         fixtures = tuple(self.env.fixtures.values())
         keep = (rng <= cam.max_depth) & (fixture_distance(cloud, fixtures) > tolerance)
         keep[keep] &= ~behind_fixtures(cloud[keep], eye, fixtures, tolerance[keep])
-        self.memory.cloud = np.vstack([self.memory.cloud, self._not_self(cloud[keep])])
+        seen = self._not_self(cloud[keep])
+        self.memory.cloud = np.vstack([self.memory.cloud, seen])
+        self.memory.eyes = np.vstack([self.memory.eyes, np.tile(eye, (len(seen), 1))])
 
     def _look(self):
         frame = self.camera.capture()
@@ -95,6 +103,22 @@ class RobotView:
             depth = np.where(own, np.nan, depth)
         depth = np.where(veil_pixels(depth), np.nan, depth)  # no veil between surfaces at depth steps
         self._add_view(depth_to_points(depth, frame.K, frame.T_base_left, stride=2))
+
+    def _own_points(self, cloud: np.ndarray, eyes: np.ndarray, T: np.ndarray, model: ObjectModel,
+                    apart: bool) -> np.ndarray:
+        """Which of ``cloud``'s points (seen from ``eyes``) are the object ``model`` at ``T``'s own: within
+        :meth:`_own_radius` of its axis, and for glass also along the rays that saw it, up to
+        :data:`GLASS_NEAR` in front of it (:func:`delta_bt.world.collision_map.seen_through`)."""
+        heights = (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02)
+        own = inside_cylinder(cloud, T[:2, 3], self._own_radius(model, apart), heights)
+        if model.transparent and len(cloud):
+            own |= seen_through(cloud, eyes, T[:2, 3], model.footprint_radius, heights, GLASS_NEAR, GLASS_SPREAD)
+        return own
+
+    def _forget(self, T: np.ndarray, model: ObjectModel) -> None:
+        """Drop the points of the object ``model`` that stood at ``T`` (it has left its place)."""
+        keep = ~self._own_points(self.memory.cloud, self.memory.eyes, T, model, True)
+        self.memory.cloud, self.memory.eyes = self.memory.cloud[keep], self.memory.eyes[keep]
 
     @staticmethod
     def _own_radius(model: ObjectModel, apart: bool) -> float:
@@ -116,12 +140,34 @@ class RobotView:
         vertices = geo.apply(geo.invert(frame.T_base_left) @ T, np.asarray(model.mesh.vertices))
         return own_pixels(vertices, depth, frame.K, frame.baseline, 20 if model.transparent else 10)
 
+    def _known_pixels(self, frame, known: dict[str, np.ndarray]) -> np.ndarray | None:
+        """The pixels of ``frame`` where the objects the robot has located (name -> pose) stand, their
+        models projected (3 px wider); None when there are none."""
+        masks = []
+        for other, T in known.items():
+            vertices = geo.apply(geo.invert(frame.T_base_left) @ T, np.asarray(self.models[other].mesh.vertices))
+            if (vertices[:, 2] > 0.05).all():
+                masks.append(hull_mask(vertices, frame.K, frame.left.shape[:2], grow_px=3))
+        return np.logical_or.reduce(masks) if masks else None
+
     def _locate(self, name: str, location: str) -> LookForResult:
         """LookFor ``name`` in the current view, standing at ``location`` (the known support's height
-        starts the pose estimate); the view's points join the map, less the object's own when it was
-        found (its hull stands for it)."""
+        starts the pose estimate), the pixels of what it holds left out, and for a glass those of
+        the other glasses it has located (:meth:`_known_pixels`); the view's points join the map,
+        less the object's own when it was found (its hull stands for it)."""
+        # a glass placed back looks like any other glass to a detector, so a glass's look leaves out
+        # the located glasses; opaque ones differ in colour and size, and the hull of one standing in
+        # front would cut into the object looked for
+        known = {other: T for other, T in self.memory.poses.items()
+                 if other not in (name, self.memory.held) and self.models[name].transparent
+                 and self.models[other].transparent}
+
+        def own(frame, depth):  # what it holds, and where it knows the others stand
+            pixels = [m for m in (self._own_pixels(frame, depth), self._known_pixels(frame, known)) if m is not None]
+            return np.logical_or.reduce(pixels) if pixels else None
+
         result = look_for(self.camera, name, self.models[name], self.depth, self.segmenter, self.pose,
-                          support_z=self.env.locations[location].surface_z, own=self._own_pixels)
+                          support_z=self.env.locations[location].surface_z, own=own)
         self._add_view(result.others if result.found and result.others is not None else result.cloud)
         return result
 

@@ -28,6 +28,7 @@ from scipy.spatial import cKDTree
 
 from delta_bt import geometry as geo
 from delta_bt.errors import UnknownNameError
+from delta_bt.perception.footprint import rim_radii, standing_on_foot
 from delta_bt.world.objects import ObjectModel
 
 #: Largest ICP update per iteration (rad, m), about the matched points' centre.
@@ -119,7 +120,8 @@ class MeshPoseEstimator:
             starts = [best.T_base_object]
             if support_z is not None:  # where the mask's foot meets the support: a start independent of depth
                 hidden = ~np.isfinite(depth) if depth is not None else None
-                foot = standing_on_foot(mask, K, T_base_cam, support_z, model.footprint_radius, model.height, hidden)
+                foot_r, top_r = rim_radii(model)
+                foot = standing_on_foot(mask, K, T_base_cam, support_z, foot_r, model.height, hidden, top_r)
                 if foot is not None:
                     starts.append(geo.transform(best.T_base_object[:3, :3], foot))
             hidden = ~np.isfinite(depth) if depth is not None else None
@@ -196,35 +198,6 @@ def standing(T: np.ndarray, support_z: float) -> np.ndarray:
     height dropped (an object on a known support stands on it; ICP's tilt and height then come
     only from depth noise)."""
     return geo.transform(geo.rot_z(geo.yaw_of(T[:3, :3])), (T[0, 3], T[1, 3], support_z))
-
-
-def standing_on_foot(mask: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray, support_z: float,
-                     radius: float, height: float | None = None, hidden: np.ndarray | None = None
-                     ) -> np.ndarray | None:
-    """The base centre (m) of an object of footprint ``radius`` standing on the plane ``z = support_z``,
-    from its mask: the ray through the mask's lowest pixels meets the plane at its front foot, and the
-    axis lies ``radius`` farther along the view. When the foot is ``hidden`` (the pixels just below the
-    mask's bottom are, e.g. behind a held object), the mask's top is the far edge of its top at
-    ``support_z + height`` instead, the axis ``radius`` nearer. None when the ray misses the plane."""
-    rows, cols = np.nonzero(mask)
-    if len(rows) == 0:
-        return None
-    bottom, top = rows.max(), rows.min()
-    u_bottom = float(np.median(cols[rows >= bottom - 2]))
-    covered = hidden is not None and bottom + 3 < mask.shape[0] and bool(
-        hidden[bottom + 1:bottom + 4, int(u_bottom)].any())
-    if covered and height is not None:
-        row, u, z, side = top, float(np.median(cols[rows <= top + 2])), support_z + height, -1.0
-    else:
-        row, u, z, side = bottom, u_bottom, support_z, 1.0
-    ray = T_base_cam[:3, :3] @ np.array([(u - K[0, 2]) / K[0, 0], (row - K[1, 2]) / K[1, 1], 1.0])
-    origin = T_base_cam[:3, 3]
-    if ray[2] >= -1e-6 or origin[2] <= z:
-        return None
-    edge = origin + ray * (z - origin[2]) / ray[2]
-    toward = edge[:2] - origin[:2]
-    centre = edge[:2] + side * toward / max(np.linalg.norm(toward), 1e-9) * radius
-    return np.array([centre[0], centre[1], support_z])
 
 
 #: The silhouette alignment's search: (step, half-width) in m of each pass over the support plane.

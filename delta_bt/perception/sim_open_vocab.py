@@ -159,13 +159,20 @@ class SimOpenVocabSegmenter(Segmenter):
         for label in range(1, count):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
-            for part in self._split(frame, depth, labels == label):
-                silhouette = self._silhouette(frame, part, model, hidden)
-                if silhouette is None:
+            whole = labels == label
+            for part in self._split(frame, depth, whole):
+                standing = self._silhouette(frame, part, model, hidden)
+                if standing is None:
                     continue
+                silhouette, base = standing
+                if _continues_below(part, whole, depth, frame.K, frame.T_base_left, base[:2],
+                                    2 * model.footprint_radius):
+                    continue  # the part's lowest pixels are not a foot: its own object goes on below
                 # the part, and of it what the object standing at its foot would cover when the rest
                 # lies behind: the front one of two glasses that overlap in the image
-                for region in (part, *_in_front(part, silhouette, depth, 2 * model.footprint_radius)):
+                behind = _in_front(part, silhouette, depth, frame.K, frame.T_base_left, base[:2],
+                                   2 * model.footprint_radius)
+                for region in (part, *behind):
                     cost = self._misfit(region, silhouette, hidden)
                     if cost is None:
                         continue
@@ -207,48 +214,88 @@ class SimOpenVocabSegmenter(Segmenter):
     @staticmethod
     def _misfit(region: np.ndarray, silhouette: np.ndarray, hidden: np.ndarray) -> float | None:
         """How unlike ``silhouette`` (the object standing where the region meets its support)
-        ``region`` is: the relative differences of their boxes' widths and heights and of their
-        areas (a glass's rim alone spans its whole box). A region partly behind what the robot holds
-        is unlike only where it is too large. None for a region too small to judge."""
+        ``region`` is: the relative differences of their boxes' widths and heights, and one less
+        their intersection over union (a glass's rim alone spans its whole box; another glass behind
+        a known one may fill a box of the right size where the silhouette is not). A region partly
+        behind what the robot holds, or beside an object it knows, is compared with the part of the
+        silhouette that could show, outside the ``hidden`` pixels. None for a region too small to
+        judge, or a silhouette all hidden."""
         if region.sum() < MIN_REGION_PX:
             return None
+        if (hidden & cv2.dilate(region.astype(np.uint8), _disk(3)).astype(bool)).any():
+            silhouette = silhouette & ~hidden
+            if silhouette.sum() < MIN_REGION_PX:
+                return None
         sizes = []
         for m in (region, silhouette):
             rows, cols = np.nonzero(m)
-            sizes.append(np.array([np.ptp(cols) + 1, np.ptp(rows) + 1, len(rows)], float))
-        misfit = (sizes[0] - sizes[1]) / sizes[1]
-        if (hidden & cv2.dilate(region.astype(np.uint8), _disk(3)).astype(bool)).any():
-            misfit = np.maximum(misfit, 0.0)
-        return float(np.abs(misfit).sum())
+            sizes.append(np.array([np.ptp(cols) + 1, np.ptp(rows) + 1], float))
+        overlap = float((region & silhouette).sum() / (region | silhouette).sum())
+        return float(np.abs((sizes[0] - sizes[1]) / sizes[1]).sum()) + 1.0 - overlap
 
-    def _silhouette(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> np.ndarray | None:
-        """The pixels ``model`` would cover (its projected hull) standing where ``region`` meets a known
-        support (its foot, or when the foot is ``hidden`` its top:
-        :func:`delta_bt.perception.pose.standing_on_foot`), or None when no support is under it.
+    def _silhouette(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> tuple | None:
+        """(silhouette, base): the pixels ``model`` would cover (its projected hull) standing where
+        ``region`` meets a known support (its foot, or when the foot is ``hidden`` its top:
+        :func:`delta_bt.perception.footprint.standing_on_foot`), and its base centre (base frame, m); None
+        when no support is under it.
         Glass shows its size in the image better than in its depth."""
+        from delta_bt.perception.footprint import rim_radii, standing_on_foot
         from delta_bt.perception.own_view import hull_mask
-        from delta_bt.perception.pose import standing_on_foot
 
         K, T = frame.K, frame.T_base_left
+        foot_r, top_r = rim_radii(model)
         for f in sorted((f for f in self.proposals.fixtures if f.support), key=lambda f: -f.top_z):
-            base = standing_on_foot(region, K, T, f.top_z, model.footprint_radius, model.height, hidden)
+            base = standing_on_foot(region, K, T, f.top_z, foot_r, model.height, hidden, top_r)
             if base is None or not f.over_top(base[:2]):
                 continue
             cam = (np.asarray(model.mesh.vertices) + base - T[:3, 3]) @ T[:3, :3]
             silhouette = hull_mask(cam, K, region.shape)  # empty when it is all behind the camera
-            return silhouette if silhouette.any() else None
+            return (silhouette, base) if silhouette.any() else None
         return None
 
 
-def _in_front(region: np.ndarray, silhouette: np.ndarray, depth: np.ndarray, gap: float) -> list[np.ndarray]:
-    """``region`` within ``silhouette`` (an object standing at the region's foot), as the one candidate,
-    when the rest of the region lies at least ``gap`` (m) farther (another object behind it, seen
-    partly); none when the rest is small or as near (the same object, taller than the silhouette)."""
+def _in_front(region: np.ndarray, silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray,
+              axis: np.ndarray, gap: float) -> list[np.ndarray]:
+    """``region`` within ``silhouette`` (an object standing at the region's foot, its axis at ``axis``:
+    x, y in the base frame, m), as the one candidate, when the rest of the region lies behind it: its
+    points (by ``depth``) at a median horizontal distance of at least ``gap`` (m) from the axis, farther
+    than the object itself reaches. None when the rest is small or near the axis: the same object,
+    taller than the silhouette (its points lie within its radius of its axis, however biased the
+    depth is along the rays on glass)."""
+    from delta_bt.perception.cloud import depth_to_points
+
     front, rest = region & silhouette, region & ~cv2.dilate(silhouette.astype(np.uint8), _disk(3)).astype(bool)
-    near, far = depth[front & np.isfinite(depth)], depth[rest & np.isfinite(depth)]
-    if front.sum() < MIN_REGION_PX or rest.sum() < MIN_REGION_PX or len(near) < 20 or len(far) < 20:
+    if front.sum() < MIN_REGION_PX or rest.sum() < MIN_REGION_PX:
         return []
-    return [front] if float(np.median(far) - np.median(near)) >= gap else []
+    points = depth_to_points(depth, K, T_base_cam, rest)
+    if len(points) < 20:
+        return []
+    reach = float(np.median(np.linalg.norm(points[:, :2] - np.asarray(axis)[:2], axis=1)))
+    return [front] if reach >= gap else []
+
+
+def _continues_below(part: np.ndarray, region: np.ndarray, depth: np.ndarray, K: np.ndarray,
+                     T_base_cam: np.ndarray, axis: np.ndarray, reach: float, rows: int = 6) -> bool:
+    """Whether ``region`` (a connected transparent region) goes on just below ``part`` of it (the
+    ``rows`` px under the part's lowest pixels, in its columns) with points (by ``depth``) at a median
+    horizontal distance under ``reach`` (m) from the axis of the object standing at the part's foot
+    (``axis``): the same object's lower part (a tube over its foot), so the part does not stand
+    there. Pixels there that lie farther out are another object's, in front of the part's foot."""
+    from delta_bt.perception.cloud import depth_to_points
+
+    r, c = np.nonzero(part)
+    if len(r) == 0 or part.sum() == region.sum():
+        return False
+    bottom = r.max()
+    below = np.zeros_like(region)
+    below[bottom + 1:bottom + 1 + rows, c.min():c.max() + 1] = True
+    below &= region & ~part
+    if below.sum() < 20:
+        return False
+    points = depth_to_points(depth, K, T_base_cam, below)
+    if len(points) < 10:
+        return False
+    return float(np.median(np.linalg.norm(points[:, :2] - np.asarray(axis)[:2], axis=1))) < reach
 
 
 def _lobes(region: np.ndarray, min_separation: int = 25) -> list[np.ndarray]:

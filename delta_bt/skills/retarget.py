@@ -190,6 +190,30 @@ def transfer_pour(T_ref_obj: np.ndarray, demo_height: float, demo_rim: float, de
     return T
 
 
+def upright_over_spout(T_ref_obj: np.ndarray, rim: float, height: float, steps: int = 8) -> np.ndarray:
+    """A pour's object poses (N, 4, 4) followed by ``steps`` more that turn the object from its last
+    pose back upright about its spout (its lowest rim point, ``rim`` m from its axis at ``height``),
+    which stays where it was, over the opening: a demonstration that ends tilted would otherwise
+    leave the rest of the liquid to run out wherever the next motion carries the object."""
+    T = np.asarray(T_ref_obj, dtype=float)
+    last = T[-1]
+    R = last[:3, :3]
+    axis = np.cross(R[:, 2], [0.0, 0.0, 1.0])
+    if np.linalg.norm(axis) < 1e-9:  # already upright
+        return T.copy()
+    angle = float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+    axis /= np.linalg.norm(axis)
+    down = R.T @ np.array([0.0, 0.0, -1.0])
+    side = np.array([down[0], down[1], 0.0]) / max(float(np.hypot(down[0], down[1])), 1e-9)
+    spout_local = side * rim + np.array([0.0, 0.0, height])
+    spout = R @ spout_local + last[:3, 3]
+    frames = []
+    for s in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        Rs = geo.rotvec_to_matrix(axis * angle * s) @ R
+        frames.append(geo.transform(Rs, spout - Rs @ spout_local))
+    return np.concatenate([T, np.asarray(frames)])
+
+
 def retarget(T_base_obj: np.ndarray, T_obj_ee: np.ndarray, T_base_current: np.ndarray,
              symmetric: bool = False, about_vertical: bool = False) -> np.ndarray:
     """The aligned base-frame trajectory ``B tau_al`` for an object at ``T_base_obj``; for a

@@ -51,13 +51,39 @@ class CollisionMap:
         return inside
 
 
+def inside_cylinder(points: np.ndarray, center_xy: np.ndarray, radius: float, z_range: tuple[float, float],
+                    ) -> np.ndarray:
+    """Whether each of ``points`` (N, 3; m) lies inside a vertical cylinder (an object's own points)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    return (np.linalg.norm(points[:, :2] - np.asarray(center_xy), axis=1) <= radius) & (
+        points[:, 2] >= z_range[0]) & (points[:, 2] <= z_range[1])
+
+
 def remove_cylinder(points: np.ndarray, center_xy: np.ndarray, radius: float, z_range: tuple[float, float],
                     ) -> np.ndarray:
     """``points`` without those inside a vertical cylinder (an object's own points, before a grasp)."""
     points = np.asarray(points, dtype=float)
-    inside = (np.linalg.norm(points[:, :2] - np.asarray(center_xy), axis=1) <= radius) & (
-        points[:, 2] >= z_range[0]) & (points[:, 2] <= z_range[1])
-    return points[~inside]
+    return points[~inside_cylinder(points, center_xy, radius, z_range)]
+
+
+def seen_through(points: np.ndarray, eyes: np.ndarray, center_xy: np.ndarray, radius: float,
+                 z_range: tuple[float, float], near: float, far: float) -> np.ndarray:
+    """Whether each of ``points`` (N, 3; m) was measured on a ray, from its camera at ``eyes`` (N, 3),
+    that crosses a vertical cylinder (axis at ``center_xy``, ``radius``, heights ``z_range``), at most
+    ``near`` (m) before the cylinder along the ray or ``far`` beyond it: where a stereo network's
+    error on a glass object puts that object's points, along the rays that see it, not around it."""
+    points, eyes = np.asarray(points, float).reshape(-1, 3), np.asarray(eyes, float).reshape(-1, 3)
+    ray = points - eyes
+    length = np.linalg.norm(ray, axis=1)
+    direction = ray / np.maximum(length, 1e-9)[:, None]
+    flat = np.maximum(np.einsum("ij,ij->i", direction[:, :2], direction[:, :2]), 1e-12)
+    # the ray's closest horizontal approach to the axis, and its height there
+    t = np.einsum("ij,ij->i", np.asarray(center_xy)[None] - eyes[:, :2], direction[:, :2]) / flat
+    miss = np.linalg.norm(eyes[:, :2] + t[:, None] * direction[:, :2] - np.asarray(center_xy), axis=1)
+    z = eyes[:, 2] + t * direction[:, 2]
+    along = length - t  # from the ray's closest approach to the axis: negative before it
+    return (miss <= radius) & (z >= z_range[0]) & (z <= z_range[1]) & (along >= -(radius + near)) & (
+        along <= radius + far)
 
 
 def fixture_distance(points: np.ndarray, fixtures) -> np.ndarray:

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from delta_bt import geometry as geo
-from delta_bt.skills.retarget import align, alignment_rotation, retarget, to_base
+from delta_bt.skills.retarget import align, alignment_rotation, retarget, to_base, upright_over_spout
 
 RNG = np.random.default_rng(11)
 
@@ -84,3 +84,20 @@ def test_degenerate_cases(case):
         assert np.dot(d_new, d_cur) / np.linalg.norm(d_new) / np.linalg.norm(d_cur) == pytest.approx(1.0)
         for R in out[:, :3, :3]:
             np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-9)
+
+
+def test_a_pour_that_ends_tilted_is_turned_upright_about_its_fixed_spout():
+    rim, height = 0.03, 0.12
+    # tilted 80 degrees about the frame's y axis (its rim's lowest point towards +x), somewhere above
+    R = geo.rotvec_to_matrix(np.array([0.0, 1.0, 0.0]) * np.radians(80.0))
+    last = geo.transform(R, (0.1, -0.05, 0.3))
+    out = upright_over_spout(np.stack([np.eye(4), last]), rim, height, steps=8)
+    assert out.shape == (10, 4, 4) and np.allclose(out[:2], [np.eye(4), last])
+    # the lowest rim point of the tilted object: 3 cm from the axis towards the tilt, at the top
+    spout_local = np.array([rim, 0.0, height])
+    spout = geo.apply(last, spout_local[None])[0]
+    for T in out[2:]:
+        assert np.allclose(geo.apply(T, spout_local[None])[0], spout, atol=1e-9)
+    tilts = [np.degrees(geo.tilt_angle(T[:3, :3])) for T in out[1:]]
+    assert np.all(np.diff(tilts) < 0) and tilts[-1] == pytest.approx(0.0, abs=1e-6)
+    assert upright_over_spout(np.stack([np.eye(4)]), rim, height).shape == (1, 4, 4)  # upright already

@@ -4,7 +4,7 @@ from helpers import SCENES
 
 from delta_bt import geometry as geo
 from delta_bt.sim.cloud import object_cloud
-from delta_bt.world.collision_map import behind_fixtures, build_map, remove_cylinder
+from delta_bt.world.collision_map import behind_fixtures, build_map, remove_cylinder, seen_through
 from delta_bt.world.scene import Fixture, load_scene
 
 
@@ -65,3 +65,25 @@ def test_points_the_camera_could_only_see_through_a_known_box_are_behind_it():
     assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.01).tolist() == [True]
     assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.07).tolist() == [False]
     assert behind_fixtures(slanted, np.zeros(3), [board], margin=0.01, through=0.03).tolist() == [False]
+
+
+def test_a_glass_objects_points_are_found_along_the_rays_that_saw_it():
+    # a camera at the origin, 0.4 m up, a glass of radius 4 cm standing at x = 0.5 on the table
+    eye = np.array([0.0, 0.0, 0.4])
+    centre, radius, heights = np.array([0.5, 0.0]), 0.04, (0.0, 0.12)
+    target = np.array([0.5, 0.0, 0.06])  # the glass's axis at mid-height
+    ray = (target - eye) / np.linalg.norm(target - eye)
+    crossing = float(np.linalg.norm(target - eye))
+    points = np.array([
+        eye + ray * (crossing - 0.04 - 0.05),  # 5 cm in front of the glass, on a ray through it: its own
+        eye + ray * (crossing - 0.04 - 0.08),  # 8 cm in front: beyond the 6 cm allowed
+        eye + ray * (crossing + 0.04 + 0.02),  # 2 cm behind it: its own
+        eye + ray * (crossing + 0.04 + 0.05),  # 5 cm behind: something seen through it
+        [0.5, 0.09, 0.06],  # beside it, 9 cm from its axis: a neighbour's
+    ])
+    eyes = np.tile(eye, (len(points), 1))
+    own = seen_through(points, eyes, centre, radius, heights, near=0.06, far=0.025)
+    assert own.tolist() == [True, False, True, False, False]
+    # a ray passing above the glass's top sees nothing of it
+    above = eye + (np.array([0.5, 0.0, 0.2]) - eye) * 0.8
+    assert not seen_through(above[None], eye[None], centre, radius, heights, near=0.06, far=0.025)[0]

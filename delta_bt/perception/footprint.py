@@ -54,16 +54,22 @@ def _line_foot(u: float, row: float, K: np.ndarray, T_base_cam: np.ndarray, z: f
     return edge[:2] + side * normal * radius
 
 
-def circle_arcs(centres: np.ndarray, z: float, radius: float, K: np.ndarray, T_base_cam: np.ndarray,
-                columns: np.ndarray, side: float) -> np.ndarray:
-    """For each candidate centre (M, 2; m) the row (M, C; px) of its circle's lower (``side`` 1) or
-    upper (-1) arc at each of ``columns``; NaN where the circle does not reach the column."""
+def _projected_circles(centres: np.ndarray, z: float, radius: float, K: np.ndarray, T_base_cam: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """The image coordinates (u, v; each M x :data:`ARC_SAMPLES`, px) of points on the circles of
+    ``radius`` on the plane ``z`` about each of ``centres`` (M, 2; m)."""
     a = np.linspace(0.0, 2 * np.pi, ARC_SAMPLES, endpoint=False)
     ring = np.column_stack([radius * np.cos(a), radius * np.sin(a)])
     points = np.concatenate([centres[:, None, :] + ring[None], np.full((len(centres), len(a), 1), z)], axis=2)
     cam = geo.apply(geo.invert(T_base_cam), points.reshape(-1, 3)).reshape(len(centres), len(a), 3)
-    u = K[0, 0] * cam[..., 0] / cam[..., 2] + K[0, 2]
-    v = K[1, 1] * cam[..., 1] / cam[..., 2] + K[1, 2]
+    return K[0, 0] * cam[..., 0] / cam[..., 2] + K[0, 2], K[1, 1] * cam[..., 1] / cam[..., 2] + K[1, 2]
+
+
+def circle_arcs(centres: np.ndarray, z: float, radius: float, K: np.ndarray, T_base_cam: np.ndarray,
+                columns: np.ndarray, side: float) -> np.ndarray:
+    """For each candidate centre (M, 2; m) the row (M, C; px) of its circle's lower (``side`` 1) or
+    upper (-1) arc at each of ``columns``; NaN where the circle does not reach the column."""
+    u, v = _projected_circles(centres, z, radius, K, T_base_cam)
     # the closed polygon's edges crossing each column, interpolated; the extreme crossing is the arc's
     u0, v0, u1, v1 = u, v, np.roll(u, -1, axis=1), np.roll(v, -1, axis=1)
     out = np.full((len(centres), len(columns)), np.nan)
@@ -95,12 +101,12 @@ def fit_arc(mask: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray, z: float, r
         offsets = np.arange(-half, half + step / 2, step)
         grid = best + np.stack(np.meshgrid(offsets, offsets, indexing="ij"), axis=-1).reshape(-1, 2)
         # the columns the start's circle spans, their middle part
-        span = circle_arcs(best[None], z, radius, K, T_base_cam, np.arange(mask.shape[1]), side)[0]
-        reached = np.flatnonzero(np.isfinite(span))
-        if len(reached) < 5:
+        u = _projected_circles(best[None], z, radius, K, T_base_cam)[0][0]
+        left, right = max(0.0, float(u.min())), min(mask.shape[1] - 1.0, float(u.max()))
+        if right - left < 5:
             return best
-        middle = 0.5 * (reached[0] + reached[-1])
-        width = ARC_SPAN * 0.5 * (reached[-1] - reached[0])
+        middle = 0.5 * (left + right)
+        width = ARC_SPAN * 0.5 * (right - left)
         columns = np.arange(int(np.ceil(middle - width)), int(middle + width) + 1)
         columns = columns[np.isfinite(edge[columns])]
         if len(columns) < 5:

@@ -31,6 +31,11 @@ RELEASE_RETREATS = ((0.12, 0.0), (0.08, 0.0), (0.08, 0.06), (0.06, 0.1), (0.04, 
 #: median pose error and less than any object's radius; 10 degrees is above the pose estimate's tilt
 #: error and below the 15 degrees past which an object of the catalogue falls.
 PLACE_TOLERANCE = (0.03, 10.0)
+#: Moves between views, and to a skill's last inch where they can, keep an object in the gripper
+#: this far (m) from everything: its pose in the hand is a couple of millimetres off (its estimate
+#: before the grasp), its model a reconstruction whose detail is smoothed, and validation checks
+#: states 5 mm of travel apart.
+TRANSIT_MARGIN = 0.005
 #: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
 #: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
 POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
@@ -46,6 +51,8 @@ class CarrySkills:
         (a place's target pose, or the pose of the ``reference`` object named ``reference_name``),
         at ``location``; a placed object is then looked for again to see that it stands there."""
         held = self.memory.held
+        if held is None:  # a replan from a believed state in which it still holds it
+            return False, f"{what}: the gripper holds nothing (it let the object go already)"
         T_tool_obj = self.memory.T_tool_held
         T_obj_tool = geo.invert(T_tool_obj)
         entry = self.db.get(skill)
@@ -83,6 +90,7 @@ class CarrySkills:
         # pour passes its rim by a couple of centimetres).
         cmap = self._map(without=reference_name)
         planner = LastInchPlanner(self.robot, cmap, self.arm.gripper_width(), held=self._held(),
+                                  transit_held=self._held(TRANSIT_MARGIN),
                                   target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
                                   face_base=skill == "pour")
         above = None
@@ -129,8 +137,10 @@ class CarrySkills:
     def _verify_standing(self, name: str, T_expected: np.ndarray, location: str, what: str) -> tuple[bool, str]:
         """Look again: ``name`` must be seen standing upright where it was left (within
         :data:`PLACE_TOLERANCE`); its new estimate is saved. The camera first returns to its view of
-        ``location`` (eye in hand: the skill moved it)."""
-        ok, why = self._view(location)
+        ``location`` (eye in hand: the skill moved it), backed off where the object would stand nearer
+        than the stereo depth's range."""
+        hull = geo.apply(T_expected, np.asarray(self.models[name].mesh.vertices))
+        ok, why = self._view(location, see=hull)
         if not ok:
             return False, f"{what}: cannot look again: {why}"
         result = self._locate(name, location)

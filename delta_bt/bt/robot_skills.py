@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from delta_bt import geometry as geo
-from delta_bt.bt.carry_skills import CarrySkills
+from delta_bt.bt.carry_skills import TRANSIT_MARGIN, CarrySkills
 from delta_bt.bt.perception_stack import PerceptionStack
 from delta_bt.bt.robot_view import RobotView
+from delta_bt.bt.views import LOOK_RETRY_BACK
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
@@ -38,21 +39,15 @@ from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
+from delta_bt.skills.mesh_db import padded
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
 from delta_bt.world.interfaces import World
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
 from delta_bt.world.robot_state import HOME
-from delta_bt.world.scene import Environment, Location
+from delta_bt.world.scene import Environment
 
-#: Views: the camera looks at a location from this far back (m, horizontally towards the robot) and up.
-VIEW_BACK, VIEW_UP = 0.3, 0.3
-#: ... at a point this high (m) over the location's surface; with an object in the gripper (eye in
-#: hand: it fills the image's lower part, with the 20 px its own-pixel mask adds for glass) at the
-#: surface itself, which raises the scene about 40 px in the image, so that what stands at the
-#: location shows its foot above what the robot holds.
-VIEW_AIM, VIEW_AIM_HOLDING = 0.08, 0.0
 #: Opening beyond the object's diameter when approaching a grasp (m): 4 mm each side, twice the
 #: last-inch tracking tolerance (2 mm) and ten times the median pose error. The 10 mm fingers must
 #: also fit between the object and a tight shelf's divider (12.5-19.5 mm).
@@ -82,23 +77,6 @@ def grasp_openings(diameter: float, stroke: float, transparent: bool = True) -> 
     least = min(stroke, diameter + GRASP_CLEARANCE)
     wide = min(stroke, diameter + GRASP_WIDE_CLEARANCE)
     return (wide, least) if transparent and wide > least + 1e-6 else (least,)
-
-
-def tool_camera(robot: Robot) -> np.ndarray:
-    """``T_tool_cam``: the left camera's optical frame in the tool frame (eye in hand: fixed)."""
-    return geo.invert(robot.tool_pose(np.zeros(robot.dof))) @ robot.link_poses(
-        np.zeros(robot.dof))[robot.camera.left_frame]
-
-
-def view_pose(robot: Robot, loc: Location, aim: float = VIEW_AIM) -> np.ndarray:
-    """The tool pose (base frame) whose camera looks at ``loc`` from :data:`VIEW_BACK` back (towards
-    the robot) and :data:`VIEW_UP` up from a point 8 cm above its surface, at the point ``aim`` (m)
-    above its surface (:data:`VIEW_AIM_HOLDING` with an object in the gripper)."""
-    target = np.array([loc.center[0], loc.center[1], loc.surface_z + VIEW_AIM])
-    toward = target[:2] / max(np.linalg.norm(target[:2]), 1e-9)
-    eye = target - np.array([*toward * VIEW_BACK, -VIEW_UP])
-    R = geo.look_at(eye, np.array([loc.center[0], loc.center[1], loc.surface_z + aim]))[:3, :3]
-    return geo.transform(R, eye) @ geo.invert(tool_camera(robot))
 
 
 @dataclass
@@ -152,10 +130,12 @@ class RobotSkills(RobotView, CarrySkills):
         """``T_base_tool`` now, from the arm's joint positions and the robot model."""
         return self.robot.tool_pose(self.arm.joint_positions())
 
-    def _held(self):
+    def _held(self, margin: float = 0.0):
+        """The held object's model (grown by ``margin``, m) and its pose in the tool frame; None."""
         if self.memory.held is None:
             return None
-        return (self.models[self.memory.held], self.memory.T_tool_held)
+        model = self.models[self.memory.held]
+        return (padded(model, margin) if margin > 0 else model, self.memory.T_tool_held)
 
     def _run(self, trajectory, checker, what: str) -> tuple[bool, str]:
         self.last_trajectory = trajectory
@@ -165,21 +145,32 @@ class RobotSkills(RobotView, CarrySkills):
         result = self.arm.execute(trajectory)
         return (True, "") if result.completed else (False, f"{what}: {result.reason}")
 
-    def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None) -> tuple[bool, str]:
-        q = self.arm.joint_positions()
-        checker = MotionChecker(self.robot, self._map(without), self.arm.gripper_width(), self._held())
-        try:
-            goal = self.ik.solve(T_tool, q, accept=checker.valid)
-        except IKError as exc:
-            return False, f"{what}: {exc}"
-        path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0))
-        if not path.ok:
-            return False, f"{what}: {path.reason}"
-        return self._run(time_parameterize(path.path, self.robot.velocity_limits), checker, what)
+    def _checkers(self, without: str | None = None) -> tuple[MotionChecker, ...]:
+        """The checkers a move between views plans with, in turn: with an object in the gripper,
+        first one that keeps it :data:`TRANSIT_MARGIN` clear of everything, then the exact one (the
+        start or the goal may lie closer: just after a lift, a view under a board)."""
+        cmap, width = self._map(without), self.arm.gripper_width()
+        exact = MotionChecker(self.robot, cmap, width, self._held())
+        if self.memory.held is None:
+            return (exact,)
+        return MotionChecker(self.robot, cmap, width, self._held(TRANSIT_MARGIN)), exact
 
-    def _view_pose(self, location: str) -> np.ndarray:
-        aim = VIEW_AIM if self.memory.held is None else VIEW_AIM_HOLDING
-        return view_pose(self.robot, self.env.locations[location], aim)
+    def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None) -> tuple[bool, str]:
+        """Plan to the tool pose ``T_tool`` and move there (validated with the exact checker)."""
+        q = self.arm.joint_positions()
+        checkers = self._checkers(without)
+        why = ""
+        for checker in checkers:
+            try:
+                goal = self.ik.solve(T_tool, q, accept=checker.valid)
+            except IKError as exc:
+                why = str(exc)
+                continue
+            path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0))
+            if path.ok:
+                return self._run(time_parameterize(path.path, self.robot.velocity_limits), checkers[-1], what)
+            why = path.reason
+        return False, f"{what}: {why}"
 
     # -- skills --------------------------------------------------------------------------------
     def work(self, action: GroundAction):
@@ -212,21 +203,16 @@ class RobotSkills(RobotView, CarrySkills):
         return self._move_to(self._view_pose(location), f"face {location}")
 
     def _initpose(self, action, attempt):
-        checker = MotionChecker(self.robot, self._map(), self.arm.gripper_width(), self._held())
-        path = plan_joint_path(checker, self.arm.joint_positions(), self.robot.named("home"),
-                               GlobalPlannerConfig(time_budget_s=2.0))
+        checkers = self._checkers()
+        for checker in checkers:
+            path = plan_joint_path(checker, self.arm.joint_positions(), self.robot.named("home"),
+                                   GlobalPlannerConfig(time_budget_s=2.0))
+            if path.ok:
+                break
+        checker = checkers[-1]
         if not path.ok:
             return False, f"initpose: {path.reason}"
         return self._run(time_parameterize(path.path, self.robot.velocity_limits), checker, "initpose")
-
-    def _view(self, location: str) -> tuple[bool, str]:
-        """Bring the camera back to its view of ``location`` if manipulation moved it away
-        (eye in hand: the planner's ``facing`` holds, the camera's pose may not)."""
-        T = self._view_pose(location)
-        d, a = geo.pose_distance(self._tool_pose(), T)
-        if d < 0.02 and a < np.radians(5.0):
-            return True, ""
-        return self._move_to(T, f"view {location}")
 
     def _lookforat(self, action, attempt):
         ok, why = self._view(action.args[0])
@@ -237,7 +223,7 @@ class RobotSkills(RobotView, CarrySkills):
 
     def _lookfor(self, action, attempt):
         name = action.args[0]
-        ok, why = self._view(action.args[1])
+        ok, why = self._view(action.args[1], back=LOOK_RETRY_BACK * attempt)
         if not ok:
             return False, why
         result = self._locate(name, action.args[1])

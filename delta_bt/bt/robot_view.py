@@ -1,4 +1,5 @@
-"""What the robot sees and keeps of its views: a mixin of :class:`delta_bt.bt.robot_skills.RobotSkills`.
+"""What the robot sees and keeps of its views, and where it looks from: a mixin of
+:class:`delta_bt.bt.robot_skills.RobotSkills` (the views' geometry is :mod:`delta_bt.bt.views`).
 
 Each view's point cloud joins the robot's memory less what it knows: the known fixtures' points
 (within the stereo depth's error at their range), its own gripper's and the held object's,
@@ -12,9 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
+from delta_bt.bt.views import NEAR_MARGIN, VIEW_AIM, VIEW_AIM_HOLDING, backed_off, tool_camera, view_pose
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.lookfor import LookForResult, look_for
-from delta_bt.perception.own_view import hull_mask, own_pixels
+from delta_bt.perception.own_view import hull_mask, own_split
 from delta_bt.world.collision_map import behind_fixtures, build_map, fixture_distance, inside_cylinder, seen_through
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.scene import Fixture
@@ -41,8 +43,9 @@ GLASS_NEAR = 0.075
 
 
 class RobotView:
-    """The views' memory and the collision map (see the module docstring); mixed into ``RobotSkills``
-    (its environment, models, memory, camera, depth estimator and tool pose)."""
+    """The views' memory, the collision map and the camera's views (see the module docstring); mixed
+    into ``RobotSkills`` (its environment, models, memory, camera, depth estimator, tool pose and
+    moves)."""
 
     def _map(self, without: str | None = None):
         """The collision map: the known fixtures, each object the robot has located as its hull (a
@@ -128,17 +131,22 @@ class RobotView:
         return model.footprint_radius + (0.015 if apart else FIXTURE_TOLERANCE) + (
             GLASS_SPREAD if model.transparent else 0.0)
 
-    def _own_pixels(self, frame, depth: np.ndarray) -> np.ndarray | None:
-        """The pixels of ``frame`` that show the held object (its model projected from the grasp, 10
+    def _own_split(self, frame, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """(the pixels of ``frame`` that show the held object: its model projected from the grasp, 10
         px wider, 20 px for glass, whose rims and reflections show past its outline so near the
-        camera) or whose stereo match, by ``depth``, lands on it in the right image
-        (:func:`delta_bt.perception.own_view.own_pixels`); None when nothing is held."""
+        camera; those whose stereo match, by ``depth``, lands on it in the right image:
+        :func:`delta_bt.perception.own_view.own_split`); None when nothing is held."""
         if self.memory.held is None:
             return None
         model = self.models[self.memory.held]
         T = self._tool_pose() @ self.memory.T_tool_held
         vertices = geo.apply(geo.invert(frame.T_base_left) @ T, np.asarray(model.mesh.vertices))
-        return own_pixels(vertices, depth, frame.K, frame.baseline, 20 if model.transparent else 10)
+        return own_split(vertices, depth, frame.K, frame.baseline, 20 if model.transparent else 10)
+
+    def _own_pixels(self, frame, depth: np.ndarray) -> np.ndarray | None:
+        """Both of :meth:`_own_split`'s pixels: none of them has a depth of the scene; None."""
+        split = self._own_split(frame, depth)
+        return None if split is None else split[0] | split[1]
 
     def _known_pixels(self, frame, known: dict[str, np.ndarray]) -> np.ndarray | None:
         """The pixels of ``frame`` where the objects the robot has located (name -> pose) stand, their
@@ -162,12 +170,40 @@ class RobotView:
                  if other not in (name, self.memory.held) and self.models[name].transparent
                  and self.models[other].transparent}
 
-        def own(frame, depth):  # what it holds, and where it knows the others stand
-            pixels = [m for m in (self._own_pixels(frame, depth), self._known_pixels(frame, known)) if m is not None]
-            return np.logical_or.reduce(pixels) if pixels else None
+        def own(frame, depth):  # what it holds, and where it knows the others stand; what has no depth
+            split = self._own_split(frame, depth)
+            held, depthless = (None, None) if split is None else split
+            pixels = [m for m in (held, self._known_pixels(frame, known)) if m is not None]
+            return (np.logical_or.reduce(pixels) if pixels else None), depthless
 
         result = look_for(self.camera, name, self.models[name], self.depth, self.segmenter, self.pose,
                           support_z=self.env.locations[location].surface_z, own=own)
         self._add_view(result.others if result.found and result.others is not None else result.cloud)
         return result
 
+    def _view_pose(self, location: str) -> np.ndarray:
+        aim = VIEW_AIM if self.memory.held is None else VIEW_AIM_HOLDING
+        return view_pose(self.robot, self.env.locations[location], aim)
+
+    def _view(self, location: str, see: np.ndarray | None = None, back: float = 0.0) -> tuple[bool, str]:
+        """Bring the camera back to its view of ``location`` if manipulation moved it away
+        (eye in hand: the planner's ``facing`` holds, the camera's pose may not). The view may be
+        moved ``back`` (m) along the camera's axis (it sees more of the location), and one that must
+        show the points ``see`` (base frame) backs off until they lie beyond the stereo depth's
+        nearest range (:func:`backed_off`, :data:`NEAR_MARGIN`); where the arm cannot get there,
+        the plain view."""
+        T = self._view_pose(location)
+        T_cam = tool_camera(self.robot)
+        T_back = geo.transform(t=-back * (T @ T_cam)[:3, 2]) @ T
+        if see is not None:
+            cam = self.robot.camera
+            nearest = max(cam.min_depth, self.depth.nearest(cam.fx, cam.baseline)) + NEAR_MARGIN
+            T_back = backed_off(T_back, T_cam, see, nearest)
+        if not np.allclose(T_back, T):
+            ok, _ = self._move_to(T_back, f"view {location}")
+            if ok:
+                return True, ""
+        d, a = geo.pose_distance(self._tool_pose(), T)
+        if d < 0.02 and a < np.radians(5.0):
+            return True, ""
+        return self._move_to(T, f"view {location}")

@@ -49,7 +49,7 @@ def _look(point: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 def robot_views(rng: np.random.Generator, count: int):
     """``count`` robot-camera views: (left, right, K, baseline, true depth, transparent mask)."""
-    from delta_bt.bt.robot_skills import view_pose
+    from delta_bt.bt.views import view_pose
     from delta_bt.eval.session import OpenedWorld
     from delta_bt.motion.ik import IKError, ToolIK
     from delta_bt.world.scene import load_scene

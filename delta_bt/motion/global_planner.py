@@ -103,15 +103,14 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
         if not robot.within_limits(q) or contacts:
             why = f"'{contacts[0].body_a}' touches '{contacts[0].body_b}'" if contacts else "outside the joint limits"
             return done(False, np.zeros((0, robot.dof)), f"the {label} configuration is invalid: {why}")
-    steps = int(np.ceil(np.abs(q_goal - q_start).max() / config.edge_resolution)) + 1
-    straight = q_start + np.linspace(0.0, 1.0, max(2, steps))[:, None] * (q_goal - q_start)
-    if checker.first_invalid(straight) is None:
+    # A path is checked at the validation's resolution (5 mm of any link's travel), the straight one
+    # too; one found at the edge resolution that grazes something between its checked states is
+    # planned again, finer.
+    fine = VALIDATION_RESOLUTION / VALIDATION_REACH
+    if _segment_free(checker, q_start, q_goal, fine):
         return done(True, np.array([q_start, q_goal]))
 
-    # A path found at the edge resolution is checked again at the validation's (5 mm of any link's
-    # travel): when it grazes something between its checked states it is planned again, finer.
-    fine = VALIDATION_RESOLUTION / VALIDATION_REACH
-    for resolution in (config.edge_resolution, max(fine, config.edge_resolution / 4)):
+    for resolution in (config.edge_resolution, max(fine, config.edge_resolution / 4), fine):
         path = _solve(checker, q_start, q_goal, config, resolution)
         if path is None:
             return done(False, np.zeros((0, robot.dof)),

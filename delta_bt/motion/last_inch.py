@@ -103,6 +103,9 @@ class LastInchPlanner:
         width: gripper opening (m) during the motion.
         held: held object's model and ``T_tool_object``; a motion with one is aligned about the
             vertical only, so that the object stays as upright as demonstrated.
+        transit_held: the held object grown by a safety margin: the global stage plans with it
+            where the current and start configurations are clear by that margin and it finds a path
+            (else with ``held``).
         target: the manipulated object's mesh model; the last inch is checked against it at its
             estimated pose (precisely, where voxels would be too coarse), and when it is
             rotationally symmetric its yaw is chosen to face the robot.
@@ -123,6 +126,7 @@ class LastInchPlanner:
     width: float
     follow_map: CollisionMap | None = None
     held: tuple[ObjectModel, np.ndarray] | None = None
+    transit_held: tuple[ObjectModel, np.ndarray] | None = None
     target: ObjectModel | None = None
     global_config: GlobalPlannerConfig = field(default_factory=GlobalPlannerConfig)
     tracking_config: TrackingConfig = field(default_factory=TrackingConfig)
@@ -188,6 +192,10 @@ class LastInchPlanner:
         # has the target's own points removed).
         checker = self.checker if self.target is None else MotionChecker(
             self.robot, self.cmap, self.width, self.held, target=(self.target, T_base_obj))
+        target = None if self.target is None else (self.target, T_base_obj)
+        transit = None if self.transit_held is None else MotionChecker(self.robot, self.cmap, self.width,
+                                                                       self.transit_held, target=target)
+        clear_now = transit is not None and transit.valid(q_current)
         for T_obj, offset in tries:
             if self.face_base:  # turned to the robot already: used as demonstrated, not aligned
                 waypoints = np.einsum("ij,njk->nik", T_obj, T_obj_ee)
@@ -200,8 +208,13 @@ class LastInchPlanner:
             except IKError as exc:
                 attempts.append(Attempt(offset, "ik", str(exc)))
                 continue
-            path = plan_joint_path(checker, q_current, q_start, self.global_config)
-            seconds += path.seconds
+            path = None
+            if clear_now and transit.valid(q_start):  # with the margin where it finds a way, else exactly
+                path = plan_joint_path(transit, q_current, q_start, self.global_config)
+                seconds += path.seconds
+            if path is None or not path.ok:
+                path = plan_joint_path(checker, q_current, q_start, self.global_config)
+                seconds += path.seconds
             if not path.ok:
                 attempts.append(Attempt(offset, "global", path.reason))
                 continue

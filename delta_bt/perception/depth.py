@@ -35,10 +35,18 @@ class DepthEstimator(ABC):
     """Turns a stereo frame into metric depth of the left image (m, NaN where unknown)."""
 
     name = ""
+    #: The widest disparity (px) it searches, None where it sets no limit of its own.
+    max_disparity: float | None = None
 
     @abstractmethod
     def estimate(self, frame: StereoFrame) -> np.ndarray:
         """Depth (H, W) of ``frame``'s left image."""
+
+    def nearest(self, fx: float, baseline: float) -> float:
+        """The nearest depth (m) it can return for a camera of focal length ``fx`` (px) and stereo
+        ``baseline`` (m): nearer surfaces match beyond its disparity range and have no depth (0: no
+        limit of its own; the camera's still holds)."""
+        return 0.0 if self.max_disparity is None else fx * baseline / self.max_disparity
 
 
 def disparity_to_depth(disparity: np.ndarray, fx: float, baseline: float) -> np.ndarray:
@@ -69,6 +77,7 @@ class SGBMDepth(DepthEstimator):
     name = "sgbm"
 
     def __init__(self, num_disparities: int = 128, block_size: int = 5, seed: int = 0) -> None:
+        self.max_disparity = num_disparities
         self.matcher = cv2.StereoSGBM_create(minDisparity=0, numDisparities=num_disparities, blockSize=block_size,
                                              P1=8 * 3 * block_size**2, P2=32 * 3 * block_size**2,
                                              uniquenessRatio=10, speckleWindowSize=100, speckleRange=2,
@@ -88,6 +97,9 @@ class CompletionDepth(DepthEstimator):
 
     def __init__(self, base: DepthEstimator | None = None, seed: int = 0) -> None:
         self.base = base if base is not None else RawDepth()
+
+    def nearest(self, fx: float, baseline: float) -> float:
+        return self.base.nearest(fx, baseline)
 
     def estimate(self, frame):
         depth = self.base.estimate(frame)
@@ -126,6 +138,7 @@ class SimLearnedStereo(DepthEstimator):
 
         self.model = (model or load_perception_config().learned_stereo).scaled(scale)
         self.matcher = ImageStereo()
+        self.max_disparity = self.matcher.num_disparities  # the network refines the matcher's disparity
         self.refiner = shared_refiner(weights or WEIGHTS)
         self.rng = np.random.default_rng(seed)
         #: The pixels the last estimate took for transparent surfaces (its own estimate, not truth).

@@ -120,13 +120,14 @@ def fit_arc(mask: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray, z: float, r
 
 def standing_on_foot(mask: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray, support_z: float,
                      radius: float, height: float | None = None, hidden: np.ndarray | None = None,
-                     top_radius: float | None = None) -> np.ndarray | None:
+                     top_radius: float | None = None, from_top: bool | None = None) -> np.ndarray | None:
     """The base centre (m) of an object of footprint ``radius`` standing on the plane ``z = support_z``,
     from its mask: the circle touching the mask's lowest row where its lowest pixels are
     (:func:`_line_foot`), then fitted to the mask's whole lower arc (:func:`fit_arc`). When the foot
     is ``hidden`` (the pixels just below the mask's bottom are, e.g. behind a held object), the top's
     circle (``top_radius``, default ``radius``) at ``support_z + height`` is fitted to the mask's
-    upper arc instead. None when the ray misses the plane."""
+    upper arc instead; ``from_top`` True or False asks for the one or the other. None when the ray
+    misses the plane."""
     rows, cols = np.nonzero(mask)
     if len(rows) == 0:
         return None
@@ -134,6 +135,8 @@ def standing_on_foot(mask: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray, su
     u_bottom = float(np.median(cols[rows >= bottom - 2]))
     covered = hidden is not None and bottom + 3 < mask.shape[0] and bool(
         hidden[bottom + 1:bottom + 4, int(u_bottom)].any())
+    if from_top is not None:
+        covered = from_top
     if covered and height is not None:
         row, u, z, side = top, float(np.median(cols[rows <= top + 2])), support_z + height, -1.0
         radius = radius if top_radius is None else top_radius

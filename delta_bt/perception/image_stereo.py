@@ -57,6 +57,10 @@ class ImageStereo:
                                              speckleWindowSize=100, speckleRange=2,
                                              mode=cv2.STEREO_SGBM_MODE_SGBM_3WAY)
 
+    def nearest(self, fx: float, baseline: float) -> float:
+        """The nearest depth (m) it returns for a camera of focal length ``fx`` (px) and ``baseline`` (m)."""
+        return fx * baseline / self.num_disparities
+
     def estimate(self, frame: StereoFrame) -> np.ndarray:
         """Depth (H, W) of the left image (m, NaN where unknown)."""
         left = cv2.cvtColor(frame.left, cv2.COLOR_RGB2GRAY)

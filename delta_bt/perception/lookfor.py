@@ -49,13 +49,16 @@ def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: Dept
              pose_estimator, support_z: float | None = None, min_confidence: float = MIN_CONFIDENCE,
              own=None) -> LookForResult:
     """Find ``name`` (mesh ``model``) in the current view: one capture, its depth, the mask of
-    ``name`` and its pose. ``own(frame, depth)`` gives the pixels the robot knows are its own (the object
-    it holds, by the view's depth map): they are left out of the depth (so of the cloud) and of the mask."""
+    ``name`` and its pose. ``own(frame, depth)`` gives (the pixels the robot knows hide the scene
+    in the left image: the object it holds; the pixels whose depth it knows is wrong: those the held
+    object hides from the right camera only), either None: both are left out of the depth (so of the
+    cloud), the first also of the mask, where the object may stand behind them."""
     frame = camera.capture()
     depth_map = depth.estimate(frame)
-    ignore = own(frame, depth_map) if own is not None else None
-    if ignore is not None:  # the robot's own pixels are neither the object nor the scene
-        depth_map = np.where(ignore, np.nan, depth_map)
+    ignore, depthless = own(frame, depth_map) if own is not None else (None, None)
+    for drop in (ignore, depthless):  # the robot's own pixels are neither the object nor the scene
+        if drop is not None:
+            depth_map = np.where(drop, np.nan, depth_map)
     scene = np.where(veil_pixels(depth_map), np.nan, depth_map)  # the view's cloud: no veil at depth steps
     cloud = depth_to_points(scene, frame.K, frame.T_base_left, stride=2)
     mask = segmenter.mask(frame, depth_map, name, model, hidden=ignore)
@@ -66,7 +69,7 @@ def look_for(camera: CameraInterface, name: str, model: ObjectModel, depth: Dept
         return LookForResult(name, None, 0.0, why, cloud, depth_map, mask)
     points = depth_to_points(depth_map, frame.K, frame.T_base_left, mask)
     estimate: PoseEstimate = pose_estimator.estimate(model, points, frame.T_base_left, support_z=support_z,
-                                                     depth=depth_map, K=frame.K, mask=mask)
+                                                     depth=depth_map, K=frame.K, mask=mask, hidden=ignore)
     others = depth_to_points(np.where(mask, np.nan, scene), frame.K, frame.T_base_left, stride=2)
     if not estimate.ok:
         return LookForResult(name, None, 0.0, estimate.reason, cloud, depth_map, mask, others)

@@ -50,10 +50,18 @@ def matched_on(depth: np.ndarray, K: np.ndarray, baseline: float, right_mask: np
     return out
 
 
-def own_pixels(vertices_cam: np.ndarray, depth: np.ndarray, K: np.ndarray, baseline: float,
-               grow_px: int) -> np.ndarray:
-    """The left pixels that are the held object's (its hull, ``grow_px`` wider) or whose match in
-    the right image, by the view's ``depth`` (m), lands on it there."""
+def own_split(vertices_cam: np.ndarray, depth: np.ndarray, K: np.ndarray, baseline: float,
+              grow_px: int) -> tuple[np.ndarray, np.ndarray]:
+    """(the left pixels that are the held object's: its hull, ``grow_px`` wider; the left pixels
+    whose match in the right image, by the view's ``depth`` (m), lands on it there: the left image
+    sees the scene there, but their depth is a wrong match)."""
     left = hull_mask(vertices_cam, K, depth.shape, grow_px)
     right = hull_mask(vertices_cam, K, depth.shape, grow_px, shift_x=baseline)
-    return left | matched_on(depth, K, baseline, right)
+    return left, matched_on(depth, K, baseline, right)
+
+
+def own_pixels(vertices_cam: np.ndarray, depth: np.ndarray, K: np.ndarray, baseline: float,
+               grow_px: int) -> np.ndarray:
+    """The left pixels that are the held object's or whose stereo match lands on it (:func:`own_split`)."""
+    left, matched = own_split(vertices_cam, depth, K, baseline, grow_px)
+    return left | matched

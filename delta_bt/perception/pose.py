@@ -34,6 +34,10 @@ from delta_bt.world.objects import ObjectModel
 #: Largest ICP update per iteration (rad, m), about the matched points' centre.
 MAX_ROTATION_STEP = np.radians(10.0)
 MAX_TRANSLATION_STEP = 0.02
+#: A pixel whose depth is this much (m) nearer than the nearest of the object's own (2nd percentile
+#: of its mask's) shows something in front of it, which may hide part of it: a shelf board across
+#: a bottle's top, a neighbour, the gripper.
+OCCLUDER_GAP = 0.03
 
 
 @dataclass(frozen=True)
@@ -83,15 +87,23 @@ class MeshPoseEstimator:
 
     def estimate(self, model: ObjectModel, points: np.ndarray, T_base_cam: np.ndarray, support_z: float | None = None,
                  depth: np.ndarray | None = None, K: np.ndarray | None = None,
-                 mask: np.ndarray | None = None) -> PoseEstimate:
+                 mask: np.ndarray | None = None, hidden: np.ndarray | None = None) -> PoseEstimate:
         """Estimate from observed base-frame ``points`` of the object (its mask's depth). With its
         ``mask`` (and ``K``), the pose is then aligned to the mask's silhouette
         (:func:`align_silhouette`): the outline is more certain than a learned stereo network's depth,
         whose errors come in patches a few millimetres deep (and on glass mix in the background); the
-        confidence is then the silhouettes' overlap (for an opaque object, also the depth's). With a
-        known ``support_z`` the object stands on it (:func:`standing`)."""
-        if len(points) < 30:
+        confidence is then the silhouettes' overlap (for an opaque object, also the depth's), outside
+        the ``hidden`` pixels, where the object may stand behind something the robot knows (what it
+        holds), and the pixels that show a surface well in front of it (:data:`OCCLUDER_GAP`): a
+        pixel without depth is not hidden (stereo finds no match near the camera's minimum
+        range, or where the right camera cannot see). With a known ``support_z`` the object stands on
+        it (:func:`standing`)."""
+        outline_only = model.transparent and mask is not None and K is not None and support_z is not None
+        if len(points) < 30 and not outline_only:
             return PoseEstimate(None, 0.0, f"only {len(points)} depth points on the object (need 30)")
+        if len(points) < 30:  # a glass whose pixels have no depth (stereo): its outline alone places it
+            return self._outlined(model, PoseEstimate(geo.transform(t=(0.0, 0.0, support_z)), 0.0), mask, K,
+                                  T_base_cam, support_z, depth, hidden, with_start=False)
         if len(points) > self.max_points:
             points = points[self.rng.choice(len(points), self.max_points, replace=False)]
         base_z = float(np.percentile(points[:, 2], 1)) if support_z is None else support_z
@@ -117,20 +129,35 @@ class MeshPoseEstimator:
         if support_z is not None:
             best = PoseEstimate(standing(best.T_base_object, support_z), best.confidence)
         if mask is not None and K is not None:
-            starts = [best.T_base_object]
-            if support_z is not None:  # where the mask's foot meets the support: a start independent of depth
-                hidden = ~np.isfinite(depth) if depth is not None else None
-                foot_r, top_r = rim_radii(model)
-                foot = standing_on_foot(mask, K, T_base_cam, support_z, foot_r, model.height, hidden, top_r)
+            return self._outlined(model, best, mask, K, T_base_cam, support_z, depth, hidden)
+        return PoseEstimate(best.T_base_object, float(np.clip(best.confidence, 0.0, 1.0)))
+
+    def _outlined(self, model: ObjectModel, best: PoseEstimate, mask: np.ndarray, K: np.ndarray,
+                  T_base_cam: np.ndarray, support_z: float | None, depth: np.ndarray | None,
+                  hidden: np.ndarray | None, with_start: bool = True) -> PoseEstimate:
+        """``best`` (the depth's estimate, a start when ``with_start``) aligned to the mask's silhouette
+        from it and from where the mask's foot (or top) meets the support (:func:`align_silhouette`)."""
+        own = hidden
+        hidden = with_occluders(hidden, depth, mask)
+        starts = [best.T_base_object] if with_start else []
+        if support_z is not None:  # where the mask's foot meets the support: a start independent of depth
+            foot_r, top_r = rim_radii(model)
+            # from its foot (or its top, when something hides the foot), and from its top where the
+            # image shows it and the robot's own pixels lie below it: the mask may then hold the
+            # object's upper part only
+            ways = (None, True) if not mask[0].any() and _own_below(own, mask) else (None,)
+            for way in ways:
+                foot = standing_on_foot(mask, K, T_base_cam, support_z, foot_r, model.height, hidden, top_r,
+                                        from_top=way)
                 if foot is not None:
                     starts.append(geo.transform(best.T_base_object[:3, :3], foot))
-            hidden = ~np.isfinite(depth) if depth is not None else None
-            T, overlap = max((align_silhouette(self._model(model)[0], start, mask, K, T_base_cam, hidden)
-                              for start in starts), key=lambda found: found[1])
-            # glass: its outline decides (its depth mixes in the background); opaque: both must agree
-            confidence = overlap if model.transparent else min(overlap, best.confidence + 0.2)
-            return PoseEstimate(T, float(np.clip(confidence, 0.0, 1.0)))
-        return PoseEstimate(best.T_base_object, float(np.clip(best.confidence, 0.0, 1.0)))
+        if not starts:
+            return PoseEstimate(None, 0.0, "the mask's foot meets no support and it has no depth")
+        T, overlap = max((align_silhouette(self._model(model)[0], start, mask, K, T_base_cam, hidden)
+                          for start in starts), key=lambda found: found[1])
+        # glass: its outline decides (its depth mixes in the background); opaque: both must agree
+        confidence = overlap if model.transparent else min(overlap, best.confidence + 0.2)
+        return PoseEstimate(T, float(np.clip(confidence, 0.0, 1.0)))
 
     def track(self, model: ObjectModel, points: np.ndarray, T_previous: np.ndarray, T_base_cam: np.ndarray,
               ) -> PoseEstimate:
@@ -191,6 +218,25 @@ class MeshPoseEstimator:
         valid = np.isfinite(seen)
         see_through = float(np.mean(seen[valid] > z[valid] + 0.02)) if valid.any() else 0.0
         return inliers - 0.5 * see_through
+
+
+def _own_below(own: np.ndarray | None, mask: np.ndarray, rows: int = 40) -> bool:
+    """Whether most of the ``rows`` pixels below ``mask``, in its columns, are the robot's ``own``."""
+    if own is None or not mask.any():
+        return False
+    r, c = np.nonzero(mask)
+    below = own[r.max() + 1:r.max() + 1 + rows, c.min():c.max() + 1]
+    return below.size > 0 and float(below.mean()) > 0.5
+
+
+def with_occluders(hidden: np.ndarray | None, depth: np.ndarray | None, mask: np.ndarray) -> np.ndarray | None:
+    """``hidden`` and the pixels whose ``depth`` lies :data:`OCCLUDER_GAP` nearer than the object's
+    ``mask`` at its nearest (2nd percentile): what stands in front of the object may hide it."""
+    if depth is None or not np.isfinite(depth[mask]).any():
+        return hidden
+    with np.errstate(invalid="ignore"):
+        nearer = depth < float(np.nanpercentile(depth[mask], 2)) - OCCLUDER_GAP
+    return nearer if hidden is None else hidden | nearer
 
 
 def standing(T: np.ndarray, support_z: float) -> np.ndarray:
@@ -275,7 +321,7 @@ class CategoryPoseEstimator(MeshPoseEstimator):
             spec = ObjectSpec(category, "opaque", (1, 1, 1, 1), ((0, 0), (r, 0), (r, h), (0, h)), (0.0, h))
             self.means[category] = ObjectModel(f"mean_{category}", spec)
 
-    def estimate(self, model, points, T_base_cam, support_z=None, depth=None, K=None, mask=None):
+    def estimate(self, model, points, T_base_cam, support_z=None, depth=None, K=None, mask=None, hidden=None):
         return super().estimate(self.means[model.spec.category], points, T_base_cam, support_z, depth, K)
 
 
@@ -286,7 +332,7 @@ class PositionOnlyEstimator:
 
     def estimate(self, model: ObjectModel, points: np.ndarray, T_base_cam: np.ndarray, support_z: float | None = None,
                  depth: np.ndarray | None = None, K: np.ndarray | None = None,
-                 mask: np.ndarray | None = None) -> PoseEstimate:
+                 mask: np.ndarray | None = None, hidden: np.ndarray | None = None) -> PoseEstimate:
         if len(points) < 30:
             return PoseEstimate(None, 0.0, f"only {len(points)} depth points on the object (need 30)")
         base_z = float(np.percentile(points[:, 2], 1)) if support_z is None else support_z

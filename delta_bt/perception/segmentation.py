@@ -21,10 +21,11 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from delta_bt import geometry as geo
 from delta_bt.errors import UnknownNameError
 from delta_bt.perception.cloud import depth_to_points
 from delta_bt.perception.depth import PerceptionError
-from delta_bt.world.collision_map import fixture_distance
+from delta_bt.world.collision_map import behind_fixtures, fixture_distance
 from delta_bt.world.interfaces import StereoFrame
 from delta_bt.world.objects import ObjectModel
 
@@ -40,6 +41,42 @@ class Segmenter(ABC):
         """Boolean mask (H, W) of ``target`` (mesh ``model``) in ``frame``'s left image, given the
         depth estimated from it, or None when it is not seen. ``hidden`` marks the pixels the robot
         knows are its own (what it holds): the target may be behind them."""
+
+
+def lateral_width(points: np.ndarray, eye: np.ndarray) -> float:
+    """How wide (m) the ``points`` (base frame) spread across the camera's view from ``eye``: their
+    horizontal extent perpendicular to the view's direction, between the 1st and 99th percentiles.
+    This is the width the image shows; along the view a cluster's depth spreads, at its edges most,
+    where the stereo depth bleeds into the background behind it."""
+    view = points[:, :2].mean(axis=0) - eye[:2]
+    across = np.array([-view[1], view[0]]) / max(float(np.linalg.norm(view)), 1e-9)
+    spread = points[:, :2] @ across
+    return float(np.percentile(spread, 99) - np.percentile(spread, 1))
+
+
+#: The top of a cluster is hidden where the pixels just above it show a surface this much (m) nearer.
+HIDING_GAP = 0.03
+
+
+def top_hidden(depth: np.ndarray, pixels: np.ndarray, K: np.ndarray | None = None,
+               T_base_cam: np.ndarray | None = None, fixtures: tuple = (), rows: int = 6) -> bool:
+    """Whether something in front hides the top of the cluster at ``pixels`` (N, 2; row, column):
+    in most of its columns, of the ``rows`` pixels just above its highest, one shows a surface
+    :data:`HIDING_GAP` nearer than the cluster's median depth, or one's ray to that depth passes
+    through a known box fixture (a shelf board across a bottle's top, too near the camera for stereo
+    to read). Its height is then a lower bound of the object's."""
+    z = float(np.nanmedian(depth[pixels[:, 0], pixels[:, 1]]))
+    columns = np.unique(pixels[:, 1])
+    tops = np.array([pixels[pixels[:, 1] == u, 0].min() for u in columns])
+    hidden = np.zeros(len(columns), bool)
+    for k, (u, top) in enumerate(zip(columns, tops, strict=True)):
+        above = depth[max(0, top - rows):top, u]
+        hidden[k] = bool(np.any(above[np.isfinite(above)] < z - HIDING_GAP))
+    if K is not None and T_base_cam is not None and fixtures:
+        v = np.maximum(tops - rows // 2, 0).astype(float)
+        cam = np.column_stack([(columns - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, np.full(len(v), z)])
+        hidden |= behind_fixtures(geo.apply(T_base_cam, cam), T_base_cam[:3, 3], fixtures)
+    return len(columns) > 0 and hidden.mean() > 0.5
 
 
 class ClassicalSegmenter(Segmenter):
@@ -104,7 +141,7 @@ class ClassicalSegmenter(Segmenter):
             members = labels == label
             if members.sum() < 30:
                 continue
-            cost = self._cost(frame, points[members], pixels[members], model, (h, w))
+            cost = self._cost(frame, points[members], pixels[members], model, (h, w), depth)
             mask = np.zeros((h, w), dtype=bool)
             rows, cols = pixels[members][:, 0], pixels[members][:, 1]
             for dv in range(s):
@@ -113,16 +150,21 @@ class ClassicalSegmenter(Segmenter):
             out.append((float(cost), mask))
         return sorted(out, key=lambda c: c[0])
 
-    def _cost(self, frame, cluster: np.ndarray, pixels: np.ndarray, model, shape: tuple[int, int]) -> float:
-        """How badly a cluster (base-frame points and their pixels) fits ``model``."""
+    def _cost(self, frame, cluster: np.ndarray, pixels: np.ndarray, model, shape: tuple[int, int],
+              depth: np.ndarray | None = None) -> float:
+        """How badly a cluster (base-frame points and their pixels) fits ``model``: its height (a
+        lower bound only where something in front hides its top: :func:`top_hidden`), its width across
+        the view, its place in the image and its colour."""
         h, w = shape
         # extent from the support, or of the cluster itself when it floats (held in a hand)
         support = self._support_below(cluster)
         bottom = support if cluster[:, 2].min() < support + 0.03 else cluster[:, 2].min()
         height = cluster[:, 2].max() - bottom
-        width = np.ptp(cluster[:, :2], axis=0).max()
-        cost = abs(height - model.height) / model.height + abs(width - 2 * model.footprint_radius) / (
-            2 * model.footprint_radius)
+        short = height < model.height and depth is not None and top_hidden(depth, pixels, frame.K, frame.T_base_left,
+                                                                           self.fixtures)
+        width = lateral_width(cluster, frame.T_base_left[:3, 3])
+        cost = (0.0 if short else abs(height - model.height) / model.height) + abs(
+            width - 2 * model.footprint_radius) / (2 * model.footprint_radius)
         # LookFor points the camera at the target: prefer clusters near the image centre.
         centre = pixels.mean(axis=0)
         cost += self.centre_weight * float(np.hypot(centre[0] - h / 2, centre[1] - w / 2) / np.hypot(h, w))
@@ -145,7 +187,7 @@ class ClassicalSegmenter(Segmenter):
                 else points[:, 2] > self.support_z + self.plane_tolerance)
         if keep.sum() < 30:
             return None
-        return self._cost(frame, points[keep], pixels[keep], model, depth.shape)
+        return self._cost(frame, points[keep], pixels[keep], model, depth.shape, depth)
 
     def mask(self, frame, depth, target, model, hidden=None):
         ranked = self.candidates(frame, depth, target, model)

@@ -25,6 +25,15 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
+from delta_bt.perception.glass_regions import (
+    MIN_REGION_PX,
+    continues_past,
+    depth_misfit,
+    disk,
+    hull_area,
+    in_front,
+    lobes,
+)
 from delta_bt.perception.segmentation import ClassicalSegmenter, Segmenter
 
 
@@ -42,31 +51,53 @@ class SegmentationErrorModel:
 
 #: Cost of a cluster whose share of glass-looking pixels is wholly unlike the prompt's object.
 GLASS_WEIGHT = 0.5
-#: Transparent regions smaller than this (px) are not proposals.
-MIN_REGION_PX = 150
+#: A glass's outline in the transparency network's pixels falls this many pixels (each side) inside
+#: or outside its silhouette without counting as a misfit: its edges refract the background.
+EDGE_TOLERANCE_PX = 3
+#: A region is also judged as the top of a glass whose foot it lacks only when at least this share
+#: of the rest of that glass's silhouette is hidden (behind what the robot holds): else the network
+#: would have seen the rest.
+HIDDEN_REST = 0.5
+#: A glass standing where a region meets its support is judged only when at least this share of its
+#: silhouette lies in the image (a region at the image's edge fits the corner of a large one).
+IN_VIEW = 0.5
 #: A transparent region whose depth falls into parts this far apart (m) is also proposed part by part.
 SPLIT_GAP = 0.03
 
 
-def _disk(radius: int) -> np.ndarray:
-    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+#: How far (px) past a cluster an opaque object's outline may reach where the depth has no reading.
+UNKNOWN_REACH_PX = 40
 
 
-def image_mask(rgb: np.ndarray, mask: np.ndarray, iterations: int = 3) -> np.ndarray:
+def image_mask(rgb: np.ndarray, mask: np.ndarray, iterations: int = 3, unknown: np.ndarray | None = None
+               ) -> np.ndarray:
     """``mask`` (a cluster's pixels, its edges smeared by the depth's) refined on the image itself, as
     a promptable segmenter draws an instance's outline from its pixels: GrabCut in the mask's box
-    (20 px margin), the mask's eroded core certain foreground, its dilated ring probable."""
+    (20 px margin), the mask's eroded core certain foreground, its dilated ring probable background.
+    The ``unknown`` pixels (no depth: a plain or shaded part stereo cannot match) within
+    :data:`UNKNOWN_REACH_PX` of it and touching it are probable foreground where their colour is
+    nearer the mask's than the known background's around it (:func:`_like_mask`), the box grown to
+    hold them: the image, not the depth, decides there."""
     rows, cols = np.nonzero(mask)
     if len(rows) < 20:
         return mask
     h, w = mask.shape
+    reach = np.zeros(mask.shape, bool)
+    if unknown is not None:
+        near = cv2.dilate(mask.astype(np.uint8), disk(UNKNOWN_REACH_PX)).astype(bool)
+        ring = near & ~cv2.dilate(mask.astype(np.uint8), disk(3)).astype(bool) & ~unknown
+        reach = unknown & near & ~mask & _like_mask(rgb, mask, ring)
+        labels, _ = ndimage.label(reach | mask)
+        reach &= np.isin(labels, np.unique(labels[mask]))
+        rows, cols = np.nonzero(mask | reach)
     top, left = max(0, rows.min() - 20), max(0, cols.min() - 20)
     bottom, right = min(h, rows.max() + 21), min(w, cols.max() + 21)
     crop = mask[top:bottom, left:right].astype(np.uint8)
     labels = np.full(crop.shape, cv2.GC_BGD, np.uint8)
-    labels[cv2.dilate(crop, _disk(6)) > 0] = cv2.GC_PR_BGD
+    labels[cv2.dilate(crop, disk(6)) > 0] = cv2.GC_PR_BGD
+    labels[reach[top:bottom, left:right]] = cv2.GC_PR_FGD
     labels[crop > 0] = cv2.GC_PR_FGD
-    labels[cv2.erode(crop, _disk(4)) > 0] = cv2.GC_FGD
+    labels[cv2.erode(crop, disk(4)) > 0] = cv2.GC_FGD
     bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
     image = np.ascontiguousarray(rgb[top:bottom, left:right, ::-1])
     try:
@@ -78,15 +109,30 @@ def image_mask(rgb: np.ndarray, mask: np.ndarray, iterations: int = 3) -> np.nda
     return out
 
 
+def _like_mask(rgb: np.ndarray, mask: np.ndarray, background: np.ndarray) -> np.ndarray:
+    """Which pixels' colours are nearer (Mahalanobis distance) the ``mask``'s colours than the
+    ``background``'s (all False when either has too few pixels to judge)."""
+    if mask.sum() < 20 or background.sum() < 20:
+        return np.zeros(mask.shape, bool)
+    image = rgb.reshape(-1, 3).astype(float)
+    distances = []
+    for region in (mask, background):
+        samples = image[region.ravel()]
+        inverse = np.linalg.inv(np.cov(samples.T) + np.eye(3) * 4.0)  # 2 grey levels of sensor noise
+        centred = image - samples.mean(axis=0)
+        distances.append(np.einsum("ij,jk,ik->i", centred, inverse, centred))
+    return (distances[0] < distances[1]).reshape(mask.shape)
+
+
 def promptable_mask(mask: np.ndarray, transparent: bool, model: SegmentationErrorModel) -> np.ndarray:
     """A cluster's pixels as a promptable segmenter returns the instance: closed over the gaps of the
     sampled depth, holes filled, then eroded at a transparent object's edge or grown at an opaque one's."""
-    m = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, _disk(2))
+    m = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, disk(2))
     m = ndimage.binary_fill_holes(m).astype(np.uint8)
     if transparent and model.glass_erosion_px > 0:
-        m = cv2.erode(m, _disk(model.glass_erosion_px))
+        m = cv2.erode(m, disk(model.glass_erosion_px))
     elif not transparent and model.opaque_bleed_px > 0:
-        m = cv2.dilate(m, _disk(model.opaque_bleed_px))
+        m = cv2.dilate(m, disk(model.opaque_bleed_px))
     return m.astype(bool)
 
 
@@ -127,8 +173,8 @@ class SimOpenVocabSegmenter(Segmenter):
         if (len(ranked) > 1 and ranked[1][0] - ranked[0][0] < self.errors.confusion_margin
                 and self.rng.random() < self.errors.confusion):
             chosen = ranked[1][1]  # a similar instance taken for the one the prompt names
-        closed = ndimage.binary_fill_holes(cv2.morphologyEx(chosen.astype(np.uint8), cv2.MORPH_CLOSE, _disk(2)))
-        outline = image_mask(frame.left, closed) if not model.transparent else closed
+        closed = ndimage.binary_fill_holes(cv2.morphologyEx(chosen.astype(np.uint8), cv2.MORPH_CLOSE, disk(2)))
+        outline = image_mask(frame.left, closed, unknown=~np.isfinite(depth)) if not model.transparent else closed
         mask = promptable_mask(outline, model.transparent, self.errors)
         return mask if mask.any() else None
 
@@ -141,8 +187,10 @@ class SimOpenVocabSegmenter(Segmenter):
         glass = (transparency(frame) > 0.5) & ~hidden  # not what the robot holds
         if model.transparent:  # glass: the image's transparent regions are the proposals
             ranked = self._glass_regions(frame, depth, glass, model, hidden)
-        else:
-            ranked = self.proposals.candidates(frame, depth, target, model)
+        else:  # an opaque one is not made of glass: clusters of the pixels that do not look like it
+            # (a bottle set down in front of a glass one touches it in depth, the glass's depth
+            # spreading along the view, but not in the image's colours)
+            ranked = self.proposals.candidates(frame, np.where(glass, np.nan, depth), target, model)
         if not ranked:
             return ranked
         wanted = 1.0 if model.transparent else 0.0
@@ -160,22 +208,21 @@ class SimOpenVocabSegmenter(Segmenter):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
             whole = labels == label
-            for part in self._split(frame, depth, whole):
-                standing = self._silhouette(frame, part, model, hidden)
-                if standing is None:
-                    continue
-                silhouette, base = standing
-                if _continues_below(part, whole, depth, frame.K, frame.T_base_left, base[:2],
-                                    2 * model.footprint_radius):
-                    continue  # the part's lowest pixels are not a foot: its own object goes on below
+            hypotheses = [(part, standing) for part in self._split(frame, depth, whole)
+                          for standing in self._silhouettes(frame, part, model, hidden)]
+            for part, (silhouette, base) in hypotheses:
+                if any(continues_past(part, whole, depth, frame.K, frame.T_base_left, base[:2],
+                                        2 * model.footprint_radius, above=up) for up in (False, True)):
+                    continue  # the part's lowest pixels are not a foot (or its top not a top): its object goes on
                 # the part, and of it what the object standing at its foot would cover when the rest
                 # lies behind: the front one of two glasses that overlap in the image
-                behind = _in_front(part, silhouette, depth, frame.K, frame.T_base_left, base[:2],
+                behind = in_front(part, silhouette, depth, frame.K, frame.T_base_left, base[:2],
                                    2 * model.footprint_radius)
                 for region in (part, *behind):
                     cost = self._misfit(region, silhouette, hidden)
                     if cost is None:
                         continue
+                    cost += depth_misfit(region, depth, frame.T_base_left, base, model.height)
                     rows, cols = np.nonzero(region)
                     centre = (rows.mean() - h / 2, cols.mean() - w / 2)
                     cost += self.proposals.centre_weight * float(np.hypot(*centre) / np.hypot(h, w))
@@ -201,20 +248,21 @@ class SimOpenVocabSegmenter(Segmenter):
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points),) * 2)
         count, labels = connected_components(graph, directed=False)
         v, u = np.nonzero(sampled)
-        parts = [region, *_lobes(region)]
+        parts = [region, *lobes(region)]
         for label in range(count):
             members = labels == label
             if count > 1 and members.mean() > 0.2:
                 part = np.zeros(region.shape, np.uint8)
                 part[v[members] * s, u[members] * s] = 1
-                part = cv2.morphologyEx(cv2.dilate(part, np.ones((s, s), np.uint8)), cv2.MORPH_CLOSE, _disk(2))
+                part = cv2.morphologyEx(cv2.dilate(part, np.ones((s, s), np.uint8)), cv2.MORPH_CLOSE, disk(2))
                 parts.append(part.astype(bool) & region)
         return parts
 
     @staticmethod
     def _misfit(region: np.ndarray, silhouette: np.ndarray, hidden: np.ndarray) -> float | None:
         """How unlike ``silhouette`` (the object standing where the region meets its support)
-        ``region`` is: the relative differences of their boxes' widths and heights, and one less
+        ``region`` is: the relative differences of their boxes' widths and heights (beyond
+        :data:`EDGE_TOLERANCE_PX` on each side), and one less
         their intersection over union (a glass's rim alone spans its whole box; another glass behind
         a known one may fill a box of the right size where the silhouette is not). A region partly
         behind what the robot holds, or beside an object it knows, is compared with the part of the
@@ -222,7 +270,7 @@ class SimOpenVocabSegmenter(Segmenter):
         judge, or a silhouette all hidden."""
         if region.sum() < MIN_REGION_PX:
             return None
-        if (hidden & cv2.dilate(region.astype(np.uint8), _disk(3)).astype(bool)).any():
+        if (hidden & cv2.dilate(region.astype(np.uint8), disk(3)).astype(bool)).any():
             silhouette = silhouette & ~hidden
             if silhouette.sum() < MIN_REGION_PX:
                 return None
@@ -231,89 +279,40 @@ class SimOpenVocabSegmenter(Segmenter):
             rows, cols = np.nonzero(m)
             sizes.append(np.array([np.ptp(cols) + 1, np.ptp(rows) + 1], float))
         overlap = float((region & silhouette).sum() / (region | silhouette).sum())
-        return float(np.abs((sizes[0] - sizes[1]) / sizes[1]).sum()) + 1.0 - overlap
+        off = np.maximum(np.abs(sizes[0] - sizes[1]) - 2 * EDGE_TOLERANCE_PX, 0.0)
+        return float((off / sizes[1]).sum()) + 1.0 - overlap
 
-    def _silhouette(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> tuple | None:
-        """(silhouette, base): the pixels ``model`` would cover (its projected hull) standing where
-        ``region`` meets a known support (its foot, or when the foot is ``hidden`` its top:
-        :func:`delta_bt.perception.footprint.standing_on_foot`), and its base centre (base frame, m); None
-        when no support is under it.
+    def _silhouettes(self, frame, region: np.ndarray, model, hidden: np.ndarray) -> list[tuple]:
+        """[(silhouette, base)]: the pixels ``model`` would cover (its projected hull) standing where
+        ``region`` meets a known support, and its base centre (base frame, m): from the region's foot,
+        or when the foot is ``hidden`` its top (:func:`delta_bt.perception.footprint.standing_on_foot`);
+        and from its top as well where the image shows it and the rest of that glass would be hidden
+        (:data:`HIDDEN_REST`): the network sees the upper part only of a glass behind what the robot
+        holds. Empty when no support is under it.
         Glass shows its size in the image better than in its depth."""
         from delta_bt.perception.footprint import rim_radii, standing_on_foot
         from delta_bt.perception.own_view import hull_mask
 
         K, T = frame.K, frame.T_base_left
         foot_r, top_r = rim_radii(model)
+        top_seen = not region[0].any()  # the region does not run off the image's top
         for f in sorted((f for f in self.proposals.fixtures if f.support), key=lambda f: -f.top_z):
-            base = standing_on_foot(region, K, T, f.top_z, foot_r, model.height, hidden, top_r)
-            if base is None or not f.over_top(base[:2]):
+            ways = (None, True) if top_seen else (None,)
+            bases = [standing_on_foot(region, K, T, f.top_z, foot_r, model.height, hidden, top_r, from_top=way)
+                     for way in ways]
+            if bases[0] is None or not f.over_top(bases[0][:2]):
                 continue
-            cam = (np.asarray(model.mesh.vertices) + base - T[:3, 3]) @ T[:3, :3]
-            silhouette = hull_mask(cam, K, region.shape)  # empty when it is all behind the camera
-            return (silhouette, base) if silhouette.any() else None
-        return None
-
-
-def _in_front(region: np.ndarray, silhouette: np.ndarray, depth: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray,
-              axis: np.ndarray, gap: float) -> list[np.ndarray]:
-    """``region`` within ``silhouette`` (an object standing at the region's foot, its axis at ``axis``:
-    x, y in the base frame, m), as the one candidate, when the rest of the region lies behind it: its
-    points (by ``depth``) at a median horizontal distance of at least ``gap`` (m) from the axis, farther
-    than the object itself reaches. None when the rest is small or near the axis: the same object,
-    taller than the silhouette (its points lie within its radius of its axis, however biased the
-    depth is along the rays on glass)."""
-    from delta_bt.perception.cloud import depth_to_points
-
-    front, rest = region & silhouette, region & ~cv2.dilate(silhouette.astype(np.uint8), _disk(3)).astype(bool)
-    if front.sum() < MIN_REGION_PX or rest.sum() < MIN_REGION_PX:
+            out = []
+            for k, base in enumerate(bases):
+                if base is None or (out and np.linalg.norm(base[:2] - out[0][1][:2]) < 0.005):
+                    continue  # the same place twice
+                cam = (np.asarray(model.mesh.vertices) + base - T[:3, 3]) @ T[:3, :3]
+                silhouette = hull_mask(cam, K, region.shape)  # empty when it is all behind the camera
+                if silhouette.sum() < IN_VIEW * hull_area(cam, K):
+                    continue  # an object mostly out of view is not judged
+                rest = silhouette & ~region
+                if k > 0 and (hidden & rest).sum() < HIDDEN_REST * max(rest.sum(), 1):
+                    continue  # by its top only where what the region lacks of it is hidden
+                out.append((silhouette, base))
+            return out
         return []
-    points = depth_to_points(depth, K, T_base_cam, rest)
-    if len(points) < 20:
-        return []
-    reach = float(np.median(np.linalg.norm(points[:, :2] - np.asarray(axis)[:2], axis=1)))
-    return [front] if reach >= gap else []
-
-
-def _continues_below(part: np.ndarray, region: np.ndarray, depth: np.ndarray, K: np.ndarray,
-                     T_base_cam: np.ndarray, axis: np.ndarray, reach: float, rows: int = 6) -> bool:
-    """Whether ``region`` (a connected transparent region) goes on just below ``part`` of it (the
-    ``rows`` px under the part's lowest pixels, in its columns) with points (by ``depth``) at a median
-    horizontal distance under ``reach`` (m) from the axis of the object standing at the part's foot
-    (``axis``): the same object's lower part (a tube over its foot), so the part does not stand
-    there. Pixels there that lie farther out are another object's, in front of the part's foot."""
-    from delta_bt.perception.cloud import depth_to_points
-
-    r, c = np.nonzero(part)
-    if len(r) == 0 or part.sum() == region.sum():
-        return False
-    bottom = r.max()
-    below = np.zeros_like(region)
-    below[bottom + 1:bottom + 1 + rows, c.min():c.max() + 1] = True
-    below &= region & ~part
-    if below.sum() < 20:
-        return False
-    points = depth_to_points(depth, K, T_base_cam, below)
-    if len(points) < 10:
-        return False
-    return float(np.median(np.linalg.norm(points[:, :2] - np.asarray(axis)[:2], axis=1))) < reach
-
-
-def _lobes(region: np.ndarray, min_separation: int = 25) -> list[np.ndarray]:
-    """The lobes of a region where two objects overlap in the image (one glass in front of another):
-    a watershed of its distance transform from its peaks at least ``min_separation`` px apart; none
-    when it has one peak."""
-    from scipy import ndimage as ndi
-
-    inside = region.astype(np.uint8)
-    distance = cv2.distanceTransform(inside, cv2.DIST_L2, 5)
-    peaks = (distance == ndi.maximum_filter(distance, size=min_separation)) & (distance > 0.4 * distance.max())
-    markers, count = ndi.label(cv2.dilate(peaks.astype(np.uint8), np.ones((3, 3), np.uint8)))
-    if count < 2:
-        return []
-    markers = markers.astype(np.int32)
-    markers[inside == 0] = count + 1  # the outside, its own basin
-    image = cv2.cvtColor((255 * (distance / max(distance.max(), 1e-6))).astype(np.uint8), cv2.COLOR_GRAY2BGR)
-    cv2.watershed(255 - image, markers)
-    return [(markers == k) & region for k in range(1, count + 1) if ((markers == k) & region).sum() > MIN_REGION_PX]
-
-

@@ -285,7 +285,7 @@ def _follow_glass(directory, meta, model, views: list, hand_frames: np.ndarray, 
         raise PerceptionError(f"{directory}: frame {rest}: {segmenter.last_reason}")
     mask &= ~hidden
     estimate = pose.estimate(model, depth_to_points(depth, K, T_table_cam, mask), T_table_cam, support_z=0.0,
-                             depth=depth, K=K, mask=mask)
+                             depth=depth, K=K, mask=mask, hidden=~np.isfinite(depth))
     if not estimate.ok:
         raise PerceptionError(f"{directory}: frame {rest}: {estimate.reason}")
     end, poses = rest_and_held(meta.skill, estimate.T_base_object, hand_frames, scores)

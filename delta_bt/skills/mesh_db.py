@@ -265,6 +265,18 @@ class ReconstructedModel(ObjectModel):
         return body
 
 
+def padded(model: ObjectModel, margin: float) -> ObjectModel:
+    """``model`` grown by ``margin`` (m) outwards and upwards (its profile's radii, where not on the
+    axis, and its height; its base stays): a safety margin to check motions with."""
+    height = model.height
+    profile = tuple((float(r) + margin if r > 0 else 0.0, float(z) * (height + margin) / height)
+                    for r, z in model.spec.profile)
+    spec = replace(model.spec, profile=profile)
+    if isinstance(model, ReconstructedModel):
+        return ReconstructedModel(model.name, spec, model.sections)
+    return ObjectModel(model.name, spec)
+
+
 def reconstruct_model(name: str, spec: ObjectSpec, params: ReconstructionParams = RECONSTRUCTION) -> ObjectModel:
     """The database's reconstruction of catalogue object ``name``, seeded by its name."""
     return ReconstructedModel(name, reconstruct(spec, reconstruction_seed(name), params), params.revolve_sections)

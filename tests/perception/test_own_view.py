@@ -3,7 +3,7 @@ pixels whose match lands on it in the right image."""
 
 import numpy as np
 
-from delta_bt.perception.own_view import hull_mask, matched_on, own_pixels
+from delta_bt.perception.own_view import hull_mask, matched_on, own_pixels, own_split
 
 K = np.array([[320.0, 0.0, 320.0], [0.0, 320.0, 180.0], [0.0, 0.0, 1.0]])
 SHAPE = (360, 640)
@@ -60,4 +60,6 @@ def test_own_pixels_are_the_left_hull_and_the_scene_pixels_matched_onto_it():
         cols, hull_cols = np.nonzero(extra[row])[0], np.nonzero(left[row])[0]
         assert cols.max() < hull_cols.min() and cols.min() >= hull_cols.min() - 95
     assert extra.sum() > 1000
-
+    # split: the left image shows the scene beside the hull (a segmenter may use it), only its depth is wrong
+    hidden, depthless = own_split(box, depth, K, BASELINE, 3)
+    assert (hidden == left).all() and (depthless & ~left == extra).all()

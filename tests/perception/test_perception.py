@@ -213,10 +213,17 @@ def test_classical_segmentation_finds_the_object(mug_view):
     mask = ClassicalSegmenter(fixtures=tuple(sim.scene.fixtures.values())).mask(frame, depth, "mug", DATABASE["mug"])
     oracle = oracle_mask(sim, camera, "mug")
     assert mask is not None and (mask & oracle).sum() / (mask | oracle).sum() > 0.5
-    # Two identical bottles side by side cannot be told apart by size and colour alone: ambiguous.
-    sim2, camera2, frame2, _ = view_of("grocery_stocking", "cola_bottle", None)
+    # Two identical bottles side by side cannot be told apart by size and colour alone: ambiguous
+    # (the glass bottle, which would hide the second's foot, set aside).
+    sim2, camera2, _, _ = view_of("grocery_stocking", "cola_bottle", None)
+    aside = sim2.object("glass_bottle")
+    aside.T_world_object = geo.transform(t=[0.0, 1.5, 0.0]) @ aside.T_world_object
+    sim2.collision.set_object_pose("glass_bottle", aside.T_world_object)
+    frame2 = camera2.capture()
     depth2 = make_depth_estimator("sim_learned_stereo").estimate(frame2)
-    segmenter = ClassicalSegmenter(fixtures=tuple(sim2.scene.fixtures.values()), centre_weight=0.0)
+    # Their shading differs with where they stand (about 0.1 of colour cost): a margin that allows for it.
+    segmenter = ClassicalSegmenter(fixtures=tuple(sim2.scene.fixtures.values()), centre_weight=0.0,
+                                   ambiguity_margin=0.15)
     result = look_for(camera2, "cola_bottle", DATABASE["cola_bottle"], make_depth_estimator("sim_learned_stereo"),
                       segmenter, make_pose_estimator("default"))
     assert segmenter.mask(frame2, depth2, "cola_bottle", DATABASE["cola_bottle"]) is None

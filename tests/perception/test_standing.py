@@ -68,3 +68,13 @@ def test_the_top_rim_of_a_tube_on_a_wide_foot_is_its_own_circle():
     # the foot's radius at the top would put the axis 2 cm off, along the view
     wrong = standing_on_foot(mask, K, T_BASE_CAM, 0.0, foot, height=0.26, hidden=hidden)
     assert np.linalg.norm(wrong[:2] - centre) > 0.015
+
+
+def test_a_mask_of_the_upper_part_only_stands_by_its_top_when_asked():
+    # the network sees a tube's upper 5 cm only (its lower part shows the liquid, not glass)
+    centre = (0.6, -0.1)
+    upper = _disc_mask(centre, 0.02, 0.15, 0.05)
+    by_top = standing_on_foot(upper, K, T_BASE_CAM, 0.0, 0.02, height=0.2, from_top=True)
+    by_foot = standing_on_foot(upper, K, T_BASE_CAM, 0.0, 0.02, height=0.2, from_top=False)
+    assert np.linalg.norm(by_top[:2] - centre) < 0.004
+    assert by_foot[0] > centre[0] + 0.1  # its lowest pixels, taken for a foot, put it far behind

@@ -17,6 +17,7 @@ from delta_bt.skills.mesh_db import (
     decimate_profile,
     describe,
     load_mesh_database,
+    padded,
     reconstruct,
     reconstruction_seed,
     scale_factor,
@@ -171,6 +172,14 @@ def test_box_profile_by_hand():
     assert recon.cavity_floor == pytest.approx(s * 4.0 * MM, abs=EXACT)  # so does the floor's centre
     assert s * 28.0 * MM < recon.rim_inner_radius < s * 29.0 * MM  # the rim's inner corner rounds outwards
     assert recon.capacity_ml == pytest.approx(s ** 3 * np.pi * 28.0 ** 2 * 96.0 / 1000, rel=0.01)
+
+
+def test_padding_grows_the_box_outwards_and_upwards_from_its_base():
+    grown = padded(ObjectModel("box", box_spec()), 5.0 * MM)
+    assert grown.height == pytest.approx(105.0 * MM, abs=EXACT)  # the base stays at z = 0
+    assert grown.footprint_radius == pytest.approx(35.0 * MM, abs=HAND)  # the 30 mm wall, 5 mm out
+    assert grown.mesh.bounds[0][2] == pytest.approx(0.0, abs=EXACT)
+    assert grown.name == "box" and grown.spec.grasp_band == box_spec().grasp_band
 
 
 def test_no_smoothing_no_decimation_is_a_pure_rescale(catalogue):

@@ -123,6 +123,7 @@ class CarrySkills:
         self.arm.open_gripper(min(self.robot.config.gripper.max_width, self.arm.gripper_width() + 0.02))
         self.memory.held, self.memory.T_tool_held = None, None
         self.memory.poses[held] = T_target
+        self.memory.released_at[held] = location
         return self._after_release(held, location, what)
 
     def _after_release(self, name: str, location: str, what: str) -> tuple[bool, str]:
@@ -136,7 +137,8 @@ class CarrySkills:
 
     def _verify_standing(self, name: str, T_expected: np.ndarray, location: str, what: str) -> tuple[bool, str]:
         """Look again: ``name`` must be seen standing upright where it was left (within
-        :data:`PLACE_TOLERANCE`); its new estimate is saved. The camera first returns to its view of
+        :data:`PLACE_TOLERANCE`); its new estimate is saved (a glass's from two views:
+        :meth:`_second_view`). The camera first returns to its view of
         ``location`` (eye in hand: the skill moved it), backed off where the object would stand nearer
         than the stereo depth's range."""
         hull = geo.apply(T_expected, np.asarray(self.models[name].mesh.vertices))
@@ -147,6 +149,8 @@ class CarrySkills:
         if not result.found:
             return False, f"{what}: '{name}' is not seen standing there any more ({result.reason})"
         T = result.pose
+        if self.models[name].transparent:  # a glass's range (what is set in front of it needs it)
+            T = self._second_view(name, location, result)
         tilt = np.degrees(geo.tilt_angle(T[:3, :3]))
         off = float(np.linalg.norm(T[:3, 3] - T_expected[:3, 3]))
         self.memory.poses[name] = T

@@ -19,6 +19,7 @@ from py_trees.common import Access, Status
 from delta_bt import config
 from delta_bt.bt import yaml_io
 from delta_bt.bt.behaviours import STATE, Skill, check_keys
+from delta_bt.bt.belief import observed_state
 from delta_bt.bt.compiler import compile_plan
 from delta_bt.bt.perception_stack import PerceptionSpec, build_stack
 from delta_bt.bt.replan import ReplanningExecutive
@@ -137,7 +138,11 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
     def build(plan):
         return compile_plan(plan, domain, factory)
 
-    executive = ReplanningExecutive(tree_file.tree, build, replan)
+    def observe(state):
+        memory = skills.memory
+        return observed_state(state, memory.held, memory.picked_at, memory.released_at)
+
+    executive = ReplanningExecutive(tree_file.tree, build, replan, observe=observe)
     board = py_trees.blackboard.Client(name="executive-init")
     board.register_key(STATE, access=Access.WRITE)
     board.set(STATE, init)

@@ -23,15 +23,20 @@ class ReplanningExecutive(py_trees.decorators.Decorator):
         tree: the first plan's tree.
         build: plan -> tree (the compiler with its skill factory).
         replan: state atoms -> (plan or None, reason).
+        observe: state atoms -> the state as the robot knows it (:func:`delta_bt.bt.belief.observed_state`:
+            a failed action may have changed the world); the replan starts from it, and so does the
+            blackboard's state. Default: the state as it is.
     """
 
     def __init__(self, tree: py_trees.behaviour.Behaviour, build: Callable[[tuple[GroundAction, ...]],
-                 py_trees.behaviour.Behaviour], replan: Replanner, max_replans: int = 2, name: str = "executive"):
+                 py_trees.behaviour.Behaviour], replan: Replanner, max_replans: int = 2, name: str = "executive",
+                 observe: Callable[[frozenset[Atom]], frozenset[Atom]] | None = None):
         super().__init__(name, tree)
         self.build, self.replan, self.max_replans = build, replan, max_replans
+        self.observe = observe
         self.replans = 0
         self.board = self.attach_blackboard_client(name=name)
-        self.board.register_key(STATE, access=Access.READ)
+        self.board.register_key(STATE, access=Access.WRITE)
         self.failures: list[str] = []
 
     def update(self) -> Status:
@@ -43,7 +48,11 @@ class ReplanningExecutive(py_trees.decorators.Decorator):
         if self.replans >= self.max_replans:
             self.feedback_message = f"failed after {self.replans} replan(s): {failing}"
             return Status.FAILURE
-        plan, reason = self.replan(self.board.get(STATE))
+        state = self.board.get(STATE)
+        if self.observe is not None:
+            state = self.observe(state)
+            self.board.set(STATE, state)
+        plan, reason = self.replan(state)
         if plan is None:
             self.feedback_message = f"replanning failed: {reason} (after: {failing})"
             return Status.FAILURE

@@ -90,6 +90,9 @@ class Memory:
     held: str | None = None
     T_tool_held: np.ndarray | None = None
     picked_from: dict[str, np.ndarray] = field(default_factory=dict)
+    #: Where (location name) each object was last picked up, and last let go.
+    picked_at: dict[str, str] = field(default_factory=dict)
+    released_at: dict[str, str] = field(default_factory=dict)
 
 
 class RobotSkills(RobotView, CarrySkills):
@@ -229,7 +232,8 @@ class RobotSkills(RobotView, CarrySkills):
         result = self._locate(name, action.args[1])
         if not result.found:
             return False, f"lookfor {name}: {result.reason}"
-        self.memory.poses[name] = result.pose
+        seen_past_held = self.memory.held is not None and self.models[name].transparent
+        self.memory.poses[name] = self._second_view(name, action.args[1], result) if seen_past_held else result.pose
         return True, ""
 
     def _schedule(self, attempt: int) -> PerturbationSchedule:
@@ -271,6 +275,7 @@ class RobotSkills(RobotView, CarrySkills):
         self.memory.held = name
         self.memory.T_tool_held = geo.invert(self._tool_pose()) @ T_obj
         self.memory.picked_from[name] = T_obj.copy()
+        self.memory.picked_at[name] = action.args[1]
         checker = MotionChecker(self.robot, self._map(without=name), self.arm.gripper_width(), self._held())
         ok, why = self._move_away(LIFTS, checker, f"pick {name}: lift")
         if ok:  # out the way the fingers came in, when the space behind allows (a shelf compartment)

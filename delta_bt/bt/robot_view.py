@@ -13,7 +13,16 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
-from delta_bt.bt.views import NEAR_MARGIN, VIEW_AIM, VIEW_AIM_HOLDING, backed_off, tool_camera, view_pose
+from delta_bt.bt.views import (
+    NEAR_MARGIN,
+    SECOND_VIEW_TURN,
+    VIEW_AIM,
+    VIEW_AIM_HOLDING,
+    backed_off,
+    tool_camera,
+    view_pose,
+)
+from delta_bt.perception.bearings import fuse_bearings, turned_about
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.lookfor import LookForResult, look_for
 from delta_bt.perception.own_view import hull_mask, own_split
@@ -40,6 +49,8 @@ GLASS_SPREAD = 0.025
 #: 2003); such a patch stands in the map as a phantom that the wrist camera meets when the gripper
 #: lifts or sets down the object.
 GLASS_NEAR = 0.075
+#: A second view's estimate farther (m) than this from the first is another object, or a wrong one.
+SECOND_VIEW_AGREE = 0.05
 
 
 class RobotView:
@@ -180,6 +191,33 @@ class RobotView:
                           support_z=self.env.locations[location].surface_z, own=own)
         self._add_view(result.others if result.found and result.others is not None else result.cloud)
         return result
+
+    def _eye(self) -> np.ndarray:
+        """The left camera's position (base frame, m)."""
+        return self.robot.link_poses(self.arm.joint_positions())[self.robot.camera.left_frame][:3, 3]
+
+    def _second_view(self, name: str, location: str, first: LookForResult) -> np.ndarray:
+        """``first``'s pose of the glass ``name`` with its position fixed by a second view turned
+        :data:`SECOND_VIEW_TURN` about it (one way, else the other): a view places a glass well
+        across the view, by its outline, and less well along it, by its depth or, where what the
+        robot holds hides its foot, by its top (:func:`delta_bt.perception.bearings.fuse_bearings`).
+        The camera returns to where it looked from (else to its view of ``location``); where no
+        second view finds the glass, ``first``'s pose."""
+        eye, T = self._eye(), first.pose.copy()
+        start = self._tool_pose()
+        for turn in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN):
+            ok, _ = self._move_to(turned_about(start, T[:2, 3], turn), f"second view of {name}")
+            if not ok:
+                continue
+            second = self._locate(name, location)
+            if second.found and np.linalg.norm(second.pose[:2, 3] - T[:2, 3]) < SECOND_VIEW_AGREE:
+                T[:2, 3] = fuse_bearings(np.array([T[:2, 3], second.pose[:2, 3]]),
+                                         np.array([eye[:2], self._eye()[:2]]))
+                break
+        ok, _ = self._move_to(start, f"back from the second view of {name}")
+        if not ok:
+            self._view(location)
+        return T
 
     def _view_pose(self, location: str) -> np.ndarray:
         aim = VIEW_AIM if self.memory.held is None else VIEW_AIM_HOLDING

@@ -24,6 +24,10 @@ LOOK_RETRY_BACK = 0.1
 #: returns: the object may stand a couple of centimetres from where it was expected (a place's
 #: tolerance), and matches just inside the disparity range are the least certain.
 NEAR_MARGIN = 0.03
+#: A glass seen past what the robot holds (its foot hidden) is seen again from a view turned this
+#: much (rad) about it: the two views' bearings cross at 35 degrees, so a 1-2 mm lateral error in
+#: each stays 2-3 mm in the plane (1 / sin 35 degrees).
+SECOND_VIEW_TURN = np.radians(35.0)
 
 
 def tool_camera(robot: Robot) -> np.ndarray:

@@ -65,6 +65,16 @@ IN_VIEW = 0.5
 SPLIT_GAP = 0.03
 
 
+#: How many of the best-fitting opaque clusters are outlined on the image and scored again there.
+OUTLINED = 4
+
+#: A cluster's pixel is not certain foreground where its colour is this many times nearer (squared
+#: Mahalanobis distance) the background's just around the cluster than the cluster's own: a patch of
+#: the support that the depth's edges carried into it, not a shade of a low-contrast object.
+BACKGROUND_RATIO = 4.0
+#: ... each region's colours taken from this share of its pixels nearest its median colour.
+COLOUR_CORE = 0.75
+
 #: How far (px) past a cluster an opaque object's outline may reach where the depth has no reading.
 UNKNOWN_REACH_PX = 40
 
@@ -83,9 +93,14 @@ def image_mask(rgb: np.ndarray, mask: np.ndarray, iterations: int = 3, unknown: 
         return mask
     h, w = mask.shape
     reach = np.zeros(mask.shape, bool)
+    outside = ~cv2.dilate(mask.astype(np.uint8), disk(3)).astype(bool)
+    # certain foreground: the mask's core where its colour is the mask's, not the background's just
+    # around it (the depth's bleed carries patches of the support into a cluster)
+    around = cv2.dilate(mask.astype(np.uint8), disk(12)).astype(bool) & outside
+    like = ~_like_mask(rgb, around, mask, BACKGROUND_RATIO, core=COLOUR_CORE)
     if unknown is not None:
         near = cv2.dilate(mask.astype(np.uint8), disk(UNKNOWN_REACH_PX)).astype(bool)
-        ring = near & ~cv2.dilate(mask.astype(np.uint8), disk(3)).astype(bool) & ~unknown
+        ring = near & outside & ~unknown
         reach = unknown & near & ~mask & _like_mask(rgb, mask, ring)
         labels, _ = ndimage.label(reach | mask)
         reach &= np.isin(labels, np.unique(labels[mask]))
@@ -97,7 +112,7 @@ def image_mask(rgb: np.ndarray, mask: np.ndarray, iterations: int = 3, unknown: 
     labels[cv2.dilate(crop, disk(6)) > 0] = cv2.GC_PR_BGD
     labels[reach[top:bottom, left:right]] = cv2.GC_PR_FGD
     labels[crop > 0] = cv2.GC_PR_FGD
-    labels[cv2.erode(crop, disk(4)) > 0] = cv2.GC_FGD
+    labels[(cv2.erode(crop, disk(4)) > 0) & like[top:bottom, left:right]] = cv2.GC_FGD
     bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
     image = np.ascontiguousarray(rgb[top:bottom, left:right, ::-1])
     try:
@@ -109,19 +124,25 @@ def image_mask(rgb: np.ndarray, mask: np.ndarray, iterations: int = 3, unknown: 
     return out
 
 
-def _like_mask(rgb: np.ndarray, mask: np.ndarray, background: np.ndarray) -> np.ndarray:
-    """Which pixels' colours are nearer (Mahalanobis distance) the ``mask``'s colours than the
-    ``background``'s (all False when either has too few pixels to judge)."""
+def _like_mask(rgb: np.ndarray, mask: np.ndarray, background: np.ndarray, ratio: float = 1.0,
+               core: float = 1.0) -> np.ndarray:
+    """Which pixels' colours are ``ratio`` times nearer (squared Mahalanobis distance) the ``mask``'s
+    colours than the ``background``'s (all False when either has too few pixels to judge). Each
+    region's colours are those of its ``core`` share nearest its median colour (1: all of them; less
+    leaves out a minority of another colour, such as a patch of the support in a cluster)."""
     if mask.sum() < 20 or background.sum() < 20:
         return np.zeros(mask.shape, bool)
     image = rgb.reshape(-1, 3).astype(float)
     distances = []
     for region in (mask, background):
         samples = image[region.ravel()]
+        if core < 1.0:
+            spread = np.linalg.norm(samples - np.median(samples, axis=0), axis=1)
+            samples = samples[spread <= np.quantile(spread, core)]
         inverse = np.linalg.inv(np.cov(samples.T) + np.eye(3) * 4.0)  # 2 grey levels of sensor noise
         centred = image - samples.mean(axis=0)
         distances.append(np.einsum("ij,jk,ik->i", centred, inverse, centred))
-    return (distances[0] < distances[1]).reshape(mask.shape)
+    return (ratio * distances[0] < distances[1]).reshape(mask.shape)
 
 
 def promptable_mask(mask: np.ndarray, transparent: bool, model: SegmentationErrorModel) -> np.ndarray:
@@ -173,9 +194,7 @@ class SimOpenVocabSegmenter(Segmenter):
         if (len(ranked) > 1 and ranked[1][0] - ranked[0][0] < self.errors.confusion_margin
                 and self.rng.random() < self.errors.confusion):
             chosen = ranked[1][1]  # a similar instance taken for the one the prompt names
-        closed = ndimage.binary_fill_holes(cv2.morphologyEx(chosen.astype(np.uint8), cv2.MORPH_CLOSE, disk(2)))
-        outline = image_mask(frame.left, closed, unknown=~np.isfinite(depth)) if not model.transparent else closed
-        mask = promptable_mask(outline, model.transparent, self.errors)
+        mask = promptable_mask(chosen, model.transparent, self.errors)
         return mask if mask.any() else None
 
     def _ranked(self, frame, depth, target, model, hidden) -> list[tuple[float, np.ndarray]]:
@@ -193,9 +212,30 @@ class SimOpenVocabSegmenter(Segmenter):
             ranked = self.proposals.candidates(frame, np.where(glass, np.nan, depth), target, model)
         if not ranked:
             return ranked
+        if not model.transparent:
+            ranked = self._outlined(frame, depth, ranked, model)
         wanted = 1.0 if model.transparent else 0.0
         rescored = [(cost + GLASS_WEIGHT * abs(float(glass[mask].mean()) - wanted), mask) for cost, mask in ranked]
         return sorted(rescored, key=lambda c: c[0])
+
+    def _outlined(self, frame, depth, ranked, model) -> list[tuple[float, np.ndarray]]:
+        """The opaque clusters as the segmenter outlines them on the image (:func:`image_mask`), the
+        best :data:`OUTLINED` of them scored by the better of their cluster's and their outline's
+        fits: a cluster of depth points carries the background pixels that the depth's edges bleed
+        into (at a bottle's foot, a patch of the support a centimetre up), the outline drawn on the
+        image's colours does not (but may spread past a low-contrast object)."""
+        unknown = ~np.isfinite(depth)
+        out = []
+        for k, (cost, cluster) in enumerate(ranked):
+            closed = ndimage.binary_fill_holes(cv2.morphologyEx(cluster.astype(np.uint8), cv2.MORPH_CLOSE, disk(2)))
+            if k < OUTLINED:
+                outline = image_mask(frame.left, closed, unknown=unknown)
+                refit = self.proposals.fit(frame, depth, outline, model) if outline.any() else None
+                if refit is not None:  # a low-contrast object's outline may spread: the better fit
+                    cost = min(cost, refit)
+                closed = outline if outline.any() else closed
+            out.append((cost, closed))
+        return out
 
     def _glass_regions(self, frame, depth, glass, model, hidden) -> list[tuple[float, np.ndarray]]:
         """Each connected transparent region of the image, and its parts (:meth:`_split`), as (cost,

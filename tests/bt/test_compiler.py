@@ -124,9 +124,23 @@ def test_terminate_runs_exactly_once_per_run_and_halting_cancels(domain, shelf_p
     assert done.terminations == 1
 
 
+def _searching(domain, step, seen_states: list):
+    """A replanner: the grounded search of the one-step skeleton ``step`` from the state it is given
+    (kept in ``seen_states``), among the shelf scene's objects."""
+    from delta_bt.planning.search import GroundedSearch
+
+    objects = {"item": ["beaker", "juice_bottle", "cola_bottle"], "location": ["home", "shelf", "coaster"]}
+
+    def replan(state):
+        seen_states.append(state)
+        result = GroundedSearch(domain, objects).search([step], state)
+        return (result.plan, "") if result.ok else (None, result.failure.describe(domain))
+    return replan
+
+
 def test_exhausted_retries_trigger_replanning_from_the_current_state(domain, shelf_plan):
     from delta_bt.bt.replan import ReplanningExecutive
-    from delta_bt.planning.search import GroundedSearch, Step
+    from delta_bt.planning.search import Step
 
     plan, init = shelf_plan
     log = []
@@ -142,12 +156,7 @@ def test_exhausted_retries_trigger_replanning_from_the_current_state(domain, she
         return Skill(f"skill {action}", work)
 
     seen_states = []
-    objects = {"item": ["beaker", "juice_bottle", "cola_bottle"], "location": ["home", "shelf", "coaster"]}
-
-    def replan(state):
-        seen_states.append(state)
-        result = GroundedSearch(domain, objects).search([Step("place", ("beaker", "coaster"))], state)
-        return (result.plan, "") if result.ok else (None, result.failure.describe(domain))
+    replan = _searching(domain, Step("place", ("beaker", "coaster")), seen_states)
 
     build = lambda p: compile_plan(p, domain, factory, retries=2)  # noqa: E731
     executive = ReplanningExecutive(build(plan), build, replan, max_replans=2)
@@ -157,6 +166,41 @@ def test_exhausted_retries_trigger_replanning_from_the_current_state(domain, she
     assert ("holding", "beaker") in seen_states[0] and ("handempty",) not in seen_states[0]
     assert ("at", "beaker", "coaster") in state
     assert "placement blocked" in executive.failures[0]
+
+
+def test_a_place_that_let_go_replans_from_what_the_gripper_holds(domain, shelf_plan):
+    """The place fails after its release: the replan starts with nothing in the gripper, the beaker
+    where it was let go and not saved (it is looked for again), and so does the new plan's state."""
+    from delta_bt.bt.belief import observed_state
+    from delta_bt.bt.replan import ReplanningExecutive
+    from delta_bt.planning.search import Step
+
+    plan, init = shelf_plan
+    memory = {"held": None, "released": {}}
+    tries = {"place": 0}
+
+    def factory(action):
+        def work(cancelled, attempt):
+            if action.name == "pick":
+                memory["held"] = action.args[0]
+            if action.name == "place" and tries["place"] < 3:  # let go, then not seen standing
+                tries["place"] += 1
+                memory["held"], memory["released"][action.args[0]] = None, action.args[1]
+                return False, "not seen standing there"
+            return True, ""
+        return Skill(f"skill {action}", work)
+
+    seen_states = []
+    replan = _searching(domain, Step("lookfor", ("beaker",)), seen_states)
+
+    build = lambda p: compile_plan(p, domain, factory, retries=2)  # noqa: E731
+    executive = ReplanningExecutive(build(plan), build, replan, max_replans=1, observe=lambda s: observed_state(
+        s, memory["held"], {}, memory["released"]))
+    status, _, state = run(executive, init)
+    assert status == Status.SUCCESS and executive.replans == 1
+    assert ("holding", "beaker") not in seen_states[0] and ("handempty",) in seen_states[0]
+    assert ("at", "beaker", "coaster") in seen_states[0] and ("saved", "beaker") not in seen_states[0]
+    assert ("saved", "beaker") in state and ("handempty",) in state  # the new plan looked for it again
 
 
 def test_replanning_is_bounded(domain, shelf_plan):

@@ -11,6 +11,7 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.global_planner import GlobalPlannerConfig
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
 from delta_bt.skills.placing import KEEP, back_spot, depth_axis, enter_under, entry_length, headroom
@@ -38,6 +39,9 @@ PLACE_TOLERANCE = (0.03, 10.0)
 TRANSIT_MARGIN = 0.005
 #: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
 #: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
+#: The global planner's time (s) for a place or pour, more on each retry (a place at the back of a
+#: shelf, near the arm's reach, leaves RRTConnect narrow passages).
+PLANNING_S = 1.0
 POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
                                iterations_per_waypoint=80)
 
@@ -92,7 +96,8 @@ class CarrySkills:
         planner = LastInchPlanner(self.robot, cmap, self.arm.gripper_width(), held=self._held(),
                                   transit_held=self._held(TRANSIT_MARGIN),
                                   target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
-                                  face_base=skill == "pour")
+                                  face_base=skill == "pour",
+                                  global_config=GlobalPlannerConfig(time_budget_s=PLANNING_S * (attempt + 1)))
         above = None
         if skill == "place":
             # Set down from above, not from the camera's side: the view of a place near the robot

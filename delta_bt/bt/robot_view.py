@@ -26,7 +26,14 @@ from delta_bt.perception.bearings import fuse_bearings, turned_about
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.lookfor import LookForResult, look_for
 from delta_bt.perception.own_view import hull_mask, own_split
-from delta_bt.world.collision_map import behind_fixtures, build_map, fixture_distance, inside_cylinder, seen_through
+from delta_bt.world.collision_map import (
+    behind_fixtures,
+    build_map,
+    fixture_distance,
+    inside_cylinder,
+    near_object,
+    seen_through,
+)
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.scene import Fixture
 
@@ -37,6 +44,12 @@ FIXTURE_TOLERANCE = 0.012
 #: The stereo depth's disparity error (px, 1 sigma) the map allows for: a learned stereo network's
 #: is about half a pixel (config/perception.yaml); at 0.5 m that is 3 mm of depth, at 1 m 13 mm.
 DISPARITY_SIGMA_PX = 0.5
+#: The collision map's voxel (m).
+MAP_VOXEL = 0.02
+#: The cloud's points this near (m) the held object, where it is now, are left out of the map:
+#: nothing solid is where the object is (points there are its own spread or a neighbour's edge
+#: bleed), and a voxel holding them, up to a voxel beyond them, would block its every move.
+HELD_CLEAR = 1.5 * MAP_VOXEL
 #: A map voxel (2 cm) needs this many points: a surface seen at 0.5 m puts dozens in one, a stray
 #: reading one or two.
 MIN_VOXEL_POINTS = 3
@@ -67,6 +80,8 @@ class RobotView:
         # the cloud holds no fixture's points (:meth:`_add_view`): those are in the map exactly
         cloud = self.memory.cloud if self.collision_checking else np.zeros((0, 3))
         keep = np.ones(len(cloud), bool)
+        if self.memory.held is not None and len(cloud):  # where it is now, nothing else is: free space
+            keep &= ~self._by_held(cloud, HELD_CLEAR)
         for name, T in self.memory.poses.items() if self.collision_checking else ():
             model = self.models[name]
             apart = name in (without, self.memory.held)  # not an obstacle here
@@ -75,7 +90,7 @@ class RobotView:
                 fixtures.append(Fixture(f"object/{name}", "cylinder", (model.footprint_radius, model.height),
                                         T @ geo.transform(t=[0.0, 0.0, model.height / 2]), (0.6, 0.6, 0.9, 0.5),
                                         False))
-        self.last_map = build_map(cloud[keep], 0.02, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
+        self.last_map = build_map(cloud[keep], MAP_VOXEL, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
         return self.last_map
 
     def _not_self(self, cloud: np.ndarray) -> np.ndarray:
@@ -85,13 +100,15 @@ class RobotView:
         keep = np.linalg.norm(cloud - T_tool[:3, 3], axis=1) > SELF_RADIUS
         keep &= np.linalg.norm(cloud - (T_tool @ [0.0, 0.0, -0.1, 1.0])[:3], axis=1) > SELF_RADIUS
         if self.memory.held is not None:
-            model = self.models[self.memory.held]
-            margin = 0.02 + (GLASS_SPREAD if model.transparent else 0.0)  # glass: its points spread
-            local = geo.apply(geo.invert(T_tool @ self.memory.T_tool_held), cloud)
-            inside = (np.hypot(local[:, 0], local[:, 1]) < model.footprint_radius + margin) & (
-                local[:, 2] > -margin) & (local[:, 2] < model.height + margin)
-            keep &= ~inside
+            glass = self.models[self.memory.held].transparent
+            keep &= ~self._by_held(cloud, 0.02 + (GLASS_SPREAD if glass else 0.0))  # glass: its points spread
         return cloud[keep]
+
+    def _by_held(self, cloud: np.ndarray, margin: float) -> np.ndarray:
+        """Which of ``cloud``'s points lie within ``margin`` (m) of the held object's hull where it is now."""
+        model = self.models[self.memory.held]
+        return near_object(cloud, self._tool_pose() @ self.memory.T_tool_held, model.footprint_radius, model.height,
+                           margin)
 
     def _add_view(self, cloud: np.ndarray) -> None:
         """Add a view's points to the map's cloud: not the robot's own, nor beyond the camera's range,
@@ -198,15 +215,21 @@ class RobotView:
 
     def _second_view(self, name: str, location: str, first: LookForResult) -> np.ndarray:
         """``first``'s pose of the glass ``name`` with its position fixed by a second view turned
-        :data:`SECOND_VIEW_TURN` about it (one way, else the other): a view places a glass well
-        across the view, by its outline, and less well along it, by its depth or, where what the
-        robot holds hides its foot, by its top (:func:`delta_bt.perception.bearings.fuse_bearings`).
+        :data:`SECOND_VIEW_TURN` about it (one way, else the other; from the location's view, else
+        from where ``first`` was seen): a view places a glass well across the view, by its
+        outline, and less well along it, by its depth or, where what the robot holds hides its
+        foot, by its top (:func:`delta_bt.perception.bearings.fuse_bearings`).
         The camera returns to where it looked from (else to its view of ``location``); where no
         second view finds the glass, ``first``'s pose."""
         eye, T = self._eye(), first.pose.copy()
         start = self._tool_pose()
-        for turn in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN):
-            ok, _ = self._move_to(turned_about(start, T[:2, 3], turn), f"second view of {name}")
+        # from the location's own view first: a look tried again looked from farther back, where a
+        # pixel is more millimetres
+        bases = [self._view_pose(location)]
+        if not np.allclose(bases[0], start, atol=1e-3):
+            bases.append(start)
+        for base, turn in ((b, t) for b in bases for t in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN)):
+            ok, _ = self._move_to(turned_about(base, T[:2, 3], turn), f"second view of {name}")
             if not ok:
                 continue
             second = self._locate(name, location)

@@ -18,16 +18,19 @@ ALONG_WEIGHT = 0.01
 
 def fuse_bearings(positions: np.ndarray, eyes: np.ndarray, along_weight: float = ALONG_WEIGHT) -> np.ndarray:
     """The point (x, y; m) nearest, in the weighted least-squares sense, to each estimate
-    ``positions[i]`` (N, 2) across the horizontal view from ``eyes[i]`` (N, 2) to it (weight 1) and
-    along it (``along_weight``). One estimate is returned as it is; views from one direction add
-    nothing across each other, and their mean along the view is kept."""
+    ``positions[i]`` (N, 2) across the horizontal view from ``eyes[i]`` (N, 2) to it and along it
+    (``along_weight`` times less), each view weighted by the inverse square of its range (an
+    outline's error across the view is a pixel or two: in metres it grows with the range). One
+    estimate is returned as it is; views from one direction add nothing across each other, and their
+    weighted mean along the view is kept."""
     positions, eyes = np.asarray(positions, float), np.asarray(eyes, float)
     A, b = np.zeros((2, 2)), np.zeros(2)
     for p, eye in zip(positions, eyes):
         ray = p - eye
-        ray /= max(float(np.linalg.norm(ray)), 1e-9)
+        length = max(float(np.linalg.norm(ray)), 1e-9)
+        ray /= length
         across = np.array([-ray[1], ray[0]])
-        W = np.outer(across, across) + along_weight * np.outer(ray, ray)
+        W = (np.outer(across, across) + along_weight * np.outer(ray, ray)) / length**2
         A += W
         b += W @ p
     return np.linalg.solve(A, b)

@@ -59,6 +59,15 @@ def inside_cylinder(points: np.ndarray, center_xy: np.ndarray, radius: float, z_
         points[:, 2] >= z_range[0]) & (points[:, 2] <= z_range[1])
 
 
+def near_object(points: np.ndarray, T: np.ndarray, radius: float, height: float, margin: float) -> np.ndarray:
+    """Whether each of ``points`` (N, 3; m) lies within ``margin`` (m) of an object's hull (a
+    cylinder of ``radius`` and ``height`` up its own z axis from its frame ``T``, upright or not:
+    an object in the gripper tilts as it pours)."""
+    local = geo.apply(geo.invert(T), np.asarray(points, dtype=float).reshape(-1, 3))
+    return (np.hypot(local[:, 0], local[:, 1]) < radius + margin) & (local[:, 2] > -margin) & (
+        local[:, 2] < height + margin)
+
+
 def remove_cylinder(points: np.ndarray, center_xy: np.ndarray, radius: float, z_range: tuple[float, float],
                     ) -> np.ndarray:
     """``points`` without those inside a vertical cylinder (an object's own points, before a grasp)."""

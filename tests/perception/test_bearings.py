@@ -22,7 +22,21 @@ def test_one_view_and_parallel_views_keep_their_mean_along_the_view():
     eyes = np.array([[0.0, 0.0], [0.0, 0.0]])
     estimates = np.array([[0.50, 0.0], [0.54, 0.0]])
     assert np.allclose(fuse_bearings(estimates[:1], eyes[:1]), [0.50, 0.0])
-    assert np.allclose(fuse_bearings(estimates, eyes), [0.52, 0.0])
+    # weighted by the inverse square of the range: (0.50 / 0.25 + 0.54 / 0.2916) / (1 / 0.25 + 1 / 0.2916)
+    assert np.allclose(fuse_bearings(estimates, eyes), [0.5184638, 0.0])
+
+
+def test_a_near_view_counts_more_across_than_a_far_one():
+    truth = np.array([0.60, 0.0])
+    eyes = np.array([[0.30, 0.0], [0.60, -0.60]])  # 0.3 m away along x, 0.6 m away along y
+    # each 4 mm off across its own view: the near one along y, the far one along x
+    fused = fuse_bearings(truth + np.array([[0.0, 0.004], [0.004, 0.0]]), eyes, along_weight=0.0)
+    # crossing bearings: each fixes its own axis (to 0.1 mm: a ray runs through its estimate)
+    assert np.allclose(fused, truth + [0.004, 0.004], atol=1e-4)
+    fused = fuse_bearings(np.array([truth + [0.0, 0.004], truth + [0.0, 0.002]]), eyes, along_weight=0.1)
+    # along y only the near view speaks across (weight 1 / 0.09), the far one along (0.1 / 0.36)
+    expected_y = (0.004 / 0.09 + 0.1 * 0.002 / 0.36) / (1 / 0.09 + 0.1 / 0.36)
+    assert abs(fused[1] - expected_y) < 1e-6  # (the rays run through the estimates, a few mm off)
 
 
 def test_turning_about_an_object_keeps_it_in_the_same_place_in_the_camera():

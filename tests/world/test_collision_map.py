@@ -4,7 +4,7 @@ from helpers import SCENES
 
 from delta_bt import geometry as geo
 from delta_bt.sim.cloud import object_cloud
-from delta_bt.world.collision_map import behind_fixtures, build_map, remove_cylinder, seen_through
+from delta_bt.world.collision_map import behind_fixtures, build_map, near_object, remove_cylinder, seen_through
 from delta_bt.world.scene import Fixture, load_scene
 
 
@@ -87,3 +87,15 @@ def test_a_glass_objects_points_are_found_along_the_rays_that_saw_it():
     # a ray passing above the glass's top sees nothing of it
     above = eye + (np.array([0.5, 0.0, 0.2]) - eye) * 0.8
     assert not seen_through(above[None], eye[None], centre, radius, heights, near=0.06, far=0.025)[0]
+
+
+def test_points_near_an_object_follow_its_frame_as_it_tilts():
+    upright = geo.transform(t=(0.5, 0.0, 0.1))
+    points = np.array([[0.5 + 0.033 + 0.025, 0.0, 0.2],   # 25 mm off the side of a 33 mm radius
+                       [0.5 + 0.033 + 0.035, 0.0, 0.2],   # 35 mm off
+                       [0.5, 0.0, 0.1 + 0.2 + 0.02],      # 20 mm over its top
+                       [0.5, 0.0, 0.1 - 0.04]])           # 40 mm under its foot
+    assert near_object(points, upright, 0.033, 0.2, 0.03).tolist() == [True, False, True, False]
+    tipped = upright @ geo.transform(geo.rot_y(np.pi / 2))  # lying along +x: its top is at x = 0.7
+    assert near_object(np.array([[0.72, 0.0, 0.1], [0.5, 0.0, 0.19]]), tipped, 0.033, 0.2, 0.03).tolist() == [
+        True, False]

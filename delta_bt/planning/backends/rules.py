@@ -85,7 +85,10 @@ class RulesBackend(PlannerBackend):
         return scores[0][1]
 
     def _items(self, context: PlanningContext, phrase: str, location: str) -> list[str]:
-        at = {a[1] for a in context.problem.init if a[0] == "at" and a[2] == location}
+        # the objects the instruction meant: those at the location when it was given (the scene's
+        # initial state; mid-task some have left it) and those there now
+        at = {a[1] for a in context.problem.init if a[0] == "at" and a[2] == location} | {
+            n for n, obj in context.scene.objects.items() if obj.location == location and n in context.problem.items}
         scores = [(s, n) for s, n in ranked(phrase, self._describe(context)) if n in at]
         best = max((s for s, _ in scores), default=0.0)
         chosen = [n for n in context.problem.items if n in at and (best >= MIN_SCORE and (best, n) in scores)]

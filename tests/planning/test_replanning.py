@@ -27,3 +27,15 @@ def test_without_the_believed_state_the_plan_starts_from_the_scene():
     scene = load_scene(SCENES / "grocery_stocking.yaml", 1)
     plan = [str(a) for a in plan_instruction(scene.instruction(), scene).plan]
     assert "(pick cola_bottle staging_area)" in plan
+
+
+def test_the_instruction_means_the_bottles_that_stood_there_when_it_was_given():
+    """Mid-task the last bottle may already be on the shelf, its place not yet seen: "the bottles on
+    the staging area" are still the ones that stood there, and the plan goes on from the shelf."""
+    scene = load_scene(SCENES / "grocery_stocking.yaml", 1)
+    init = problem_from_scene(scene).init
+    for name in scene.objects:
+        init = _moved(init, name, "shelf")
+    plan = [str(a) for a in plan_instruction(scene.instruction(), scene, init=init).plan]
+    assert not any(a.startswith("(pick") and "staging_area)" in a for a in plan)
+    assert any(a.startswith("(lookfor") for a in plan)

@@ -116,7 +116,7 @@ class RobotView:
         point's distance (it grows with the square of the distance: :data:`DISPARITY_SIGMA_PX`), nor
         behind a known fixture as the camera sees it (a wrong match: the camera cannot see through it)."""
         cam = self.robot.camera
-        eye = self.robot.link_poses(self.arm.joint_positions())[cam.left_frame][:3, 3]
+        eye = self._eye()
         rng = np.linalg.norm(cloud - eye, axis=1)
         tolerance = np.maximum(FIXTURE_TOLERANCE, 3 * DISPARITY_SIGMA_PX * rng**2 / (cam.fx * cam.baseline))
         fixtures = tuple(self.env.fixtures.values())
@@ -228,8 +228,10 @@ class RobotView:
         bases = [self._view_pose(location)]
         if not np.allclose(bases[0], start, atol=1e-3):
             bases.append(start)
+        moved = False
         for base, turn in ((b, t) for b in bases for t in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN)):
             ok, _ = self._move_to(turned_about(base, T[:2, 3], turn), f"second view of {name}")
+            moved |= ok
             if not ok:
                 continue
             second = self._locate(name, location)
@@ -237,8 +239,7 @@ class RobotView:
                 T[:2, 3] = fuse_bearings(np.array([T[:2, 3], second.pose[:2, 3]]),
                                          np.array([eye[:2], self._eye()[:2]]))
                 break
-        ok, _ = self._move_to(start, f"back from the second view of {name}")
-        if not ok:
+        if moved and not self._move_to(start, f"back from the second view of {name}")[0]:
             self._view(location)
         return T
 

@@ -227,14 +227,15 @@ class SimOpenVocabSegmenter(Segmenter):
         unknown = ~np.isfinite(depth)
         out = []
         for k, (cost, cluster) in enumerate(ranked):
-            closed = ndimage.binary_fill_holes(cv2.morphologyEx(cluster.astype(np.uint8), cv2.MORPH_CLOSE, disk(2)))
-            if k < OUTLINED:
+            if k < OUTLINED:  # the rest stay clusters (the chosen mask is closed as a promptable one)
+                closed = ndimage.binary_fill_holes(cv2.morphologyEx(cluster.astype(np.uint8), cv2.MORPH_CLOSE,
+                                                                    disk(2)))
                 outline = image_mask(frame.left, closed, unknown=unknown)
                 refit = self.proposals.fit(frame, depth, outline, model) if outline.any() else None
                 if refit is not None:  # a low-contrast object's outline may spread: the better fit
                     cost = min(cost, refit)
-                closed = outline if outline.any() else closed
-            out.append((cost, closed))
+                cluster = outline if outline.any() else closed
+            out.append((cost, cluster))
         return out
 
     def _glass_regions(self, frame, depth, glass, model, hidden) -> list[tuple[float, np.ndarray]]:

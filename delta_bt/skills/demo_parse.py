@@ -16,9 +16,10 @@ the detector's skeleton fitted to the depth map and the detected pixels (the sca
 earlier frames'); then, since a hand keeps its size, one scale for the whole recording and every
 frame's translation are fitted together, and the keypoints are combined across their view rays
 with the detected pixels. The detector's keypoints stay noisy from frame to frame (a few
-millimetres and degrees), so: while the hand holds the object (a pick from the grasp on, a place
-up to the release, a whole pour) the hand's pose is the object's (tracked, or refined to its
-outline) composed with the mean grasp; the free hand's rotations are denoised over the frames.
+millimetres and degrees), so (:mod:`delta_bt.skills.hand_track`): while the hand holds the object
+(a pick from the grasp on, a place up to the release, a whole pour) its pose is combined with the
+object's (tracked, or refined to its outline) composed with the mean grasp; and the hand's
+rotations and ranges along the camera's rays are smoothed by smoothers sized by the data.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from delta_bt.perception.pose import MeshPoseEstimator, PoseEstimate
 from delta_bt.perception.segmentation import ClassicalSegmenter
 from delta_bt.perception.sim_open_vocab import SimOpenVocabSegmenter
 from delta_bt.perception.stereo_net import transparency
+from delta_bt.skills import hand_track
 from delta_bt.skills.demo_track import (
     hand_pixels,
     held_glass,
@@ -47,7 +49,7 @@ from delta_bt.skills.demo_track import (
     upright_in_hand,
 )
 from delta_bt.skills.hand_fit import fit_hand, fit_recording, hand_rays, onto_rays, start
-from delta_bt.skills.smoothing import denoise, smooth, subsample, whittaker_series
+from delta_bt.skills.smoothing import smooth, subsample, whittaker_series
 from delta_bt.world.demonstration import Demonstration, HandObservation
 from delta_bt.world.hand import BONES, T_HAND_TOOL, wrist_frame
 from delta_bt.world.interfaces import StereoFrame
@@ -88,8 +90,6 @@ class ParseConfig:
     subsample_angle: float = np.radians(5.0)
     smooth_position: float = 0.001
     smooth_angle: float = np.radians(1.0)
-    denoise_position: float = 0.0  # Whittaker weights of the free hand's trajectory
-    denoise_angle: float = 10.0
     spin_weight: float = 20.0  # Whittaker weight of a held symmetric object's spin (see steady_spin)
     gate: float = 0.02
 
@@ -212,14 +212,15 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
         tracked_poses = [None if i in lost else T for i, T in enumerate(object_poses)]
         end = _opaque_end(meta.skill, object_poses, hand_frames, tracked_poses)
     # The detector's keypoints are noisy frame to frame. While the hand holds the object, the two
-    # move as one: the hand's pose is the tracked object's composed with the mean grasp (a
+    # move as one: the hand's pose is also the tracked object's composed with the mean grasp (a
     # symmetric object's spin about its axis, which tracking cannot see, taken from the hand).
     held = held_frames(meta.skill, end, len(object_poses))
     if model.rotationally_symmetric:
         object_poses[held] = steady_spin(object_poses[held], hand_frames[held] @ T_HAND_TOOL, config.spin_weight)
     tracked = np.array([tracked_poses[i] is not None for i in np.flatnonzero(held)], bool)
-    held_hand = _held_hand(object_poses[held], hand_frames[held], tracked)
-    hand_frames = denoise(hand_frames, config.denoise_position, config.denoise_angle)  # the free hand's
+    eye = T_table_cam[:3, 3]
+    held_hand = hand_track.held_hand(object_poses[held], hand_frames[held], tracked, eye)
+    hand_frames = hand_track.free_hand(hand_frames, ~held, eye)
     hand_frames[held] = held_hand
     T_ref = {"pick": object_poses[0], "place": object_poses[-1], "pour": container_pose}[meta.skill]
     inv = geo.invert(T_ref)
@@ -344,22 +345,6 @@ def _hand_frames(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndar
         keypoints = onto_rays(scale * entry[0].xyz + next(fitted), entry[0].uv, K)
         frames.append(wrist_frame(geo.apply(T_table_cam, keypoints)))
     return np.array(frames)
-
-
-def _held_hand(object_poses: np.ndarray, hand_frames: np.ndarray, tracked: np.ndarray,
-               agree: float = 0.01) -> np.ndarray:
-    """The hand's poses in frames where it holds the object, with which it moves as one: the
-    object's pose composed with the grasp (the mean over the ``tracked`` frames whose grasp is
-    within ``agree`` of the median). The object's pose is tracked from many more points than the
-    hand's keypoints; where it was lost, or the two disagree by more than ``agree`` (the track
-    slipped), the hand keeps its own estimate."""
-    grasps = np.array([geo.invert(T_obj) @ T_hand for T_obj, T_hand in zip(object_poses, hand_frames)])
-    median = np.median(grasps[tracked, :3, 3] if tracked.any() else grasps[:, :3, 3], axis=0)
-    near = tracked & (np.linalg.norm(grasps[:, :3, 3] - median, axis=1) <= agree)
-    hands = object_poses @ geo.mean_pose(grasps[near] if near.any() else grasps)
-    off = ~tracked | (np.linalg.norm(hands[:, :3, 3] - hand_frames[:, :3, 3], axis=1) > agree)
-    hands[off] = hand_frames[off]
-    return hands
 
 
 def steady_spin(object_poses: np.ndarray, tool_frames: np.ndarray, weight: float) -> np.ndarray:

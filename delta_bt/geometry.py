@@ -200,6 +200,17 @@ def mean_pose(T: np.ndarray) -> np.ndarray:
     return transform(U @ D @ Vt, T[:, :3, 3].mean(axis=0))
 
 
+def fit_rigid(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The rigid transform ``T`` (4x4) minimising ``sum |T source_i - target_i|^2`` over
+    corresponding points (N, 3; N >= 3, not all on a line): the Kabsch solution, a proper rotation."""
+    source, target = np.asarray(source, dtype=float), np.asarray(target, dtype=float)
+    a, b = source.mean(axis=0), target.mean(axis=0)
+    U, _, Vt = np.linalg.svd((source - a).T @ (target - b))
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
+    R = Vt.T @ D @ U.T
+    return transform(R, b - R @ a)
+
+
 def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> float:
     """Geodesic angle (rad) between two rotations.
 

@@ -125,3 +125,12 @@ def test_mean_pose_of_noisy_copies_is_near_the_pose():
     np.testing.assert_allclose(M[:3, :3].T @ M[:3, :3], np.eye(3), atol=1e-12)
     assert geo.rotation_angle(M[:3, :3], T[:3, :3]) < 0.005 and np.linalg.norm(M[:3, 3] - T[:3, 3]) < 0.0005
     np.testing.assert_allclose(geo.mean_pose([T, T]), T, atol=1e-12)
+
+
+def test_fit_rigid_recovers_a_transform_and_never_reflects():
+    rng = np.random.default_rng(5)
+    points = rng.normal(0.0, 0.05, (21, 3))
+    T = geo.transform(geo.rotvec_to_matrix([0.4, -1.1, 2.0]), (0.3, -0.2, 0.5))
+    np.testing.assert_allclose(geo.fit_rigid(points, geo.apply(T, points)), T, atol=1e-12)
+    mirrored = points * [1.0, 1.0, -1.0]  # the best rotation onto a mirror image is still a rotation
+    assert np.linalg.det(geo.fit_rigid(points, mirrored)[:3, :3]) > 0.0

@@ -17,7 +17,8 @@ earlier frames'); then, since a hand keeps its size, one scale for the whole rec
 frame's translation are fitted together, and the keypoints are combined across their view rays
 with the detected pixels. The detector's keypoints stay noisy from frame to frame (a few
 millimetres and degrees), so (:mod:`delta_bt.skills.hand_track`): while the hand holds the object
-(a pick from the grasp on, a place up to the release, a whole pour) its pose is combined with the
+(a pick from the grasp on, a place up to the release, a whole pour) its grip is rigid, so its
+wrist frame is its mean shape's fitted to all 21 keypoints, and that pose is combined with the
 object's (tracked, or refined to its outline) composed with the mean grasp; and the hand's
 rotations and ranges along the camera's rays are smoothed by smoothers sized by the data.
 """
@@ -203,7 +204,8 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     if hands[0] is None:
         raise PerceptionError(f"{directory}: frame 0: fewer than 6 of the hand's keypoints have depth from the "
                               f"'{depth_name}' estimator; try another (raw, sgbm, completion)")
-    hand_frames = _hand_frames(hands, K, T_table_cam)
+    keypoints = _hand_keypoints(hands, K, T_table_cam)
+    hand_frames = np.array([wrist_frame(k) for k in keypoints])
     if model.transparent:
         (object_poses, tracked_poses), end = _follow_glass(directory, meta, model, views, hand_frames, pose,
                                                            T_table_cam, K)
@@ -215,11 +217,12 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     # move as one: the hand's pose is also the tracked object's composed with the mean grasp (a
     # symmetric object's spin about its axis, which tracking cannot see, taken from the hand).
     held = held_frames(meta.skill, end, len(object_poses))
+    grip = hand_track.rigid_grip(keypoints[held])  # a held grip does not change: the keypoints move as one
     if model.rotationally_symmetric:
-        object_poses[held] = steady_spin(object_poses[held], hand_frames[held] @ T_HAND_TOOL, config.spin_weight)
+        object_poses[held] = steady_spin(object_poses[held], grip @ T_HAND_TOOL, config.spin_weight)
     tracked = np.array([tracked_poses[i] is not None for i in np.flatnonzero(held)], bool)
     eye = T_table_cam[:3, 3]
-    held_hand = hand_track.held_hand(object_poses[held], hand_frames[held], tracked, eye)
+    held_hand = hand_track.held_hand(object_poses[held], grip, tracked, eye)
     hand_frames = hand_track.free_hand(hand_frames, ~held, eye)
     hand_frames[held] = held_hand
     T_ref = {"pick": object_poses[0], "place": object_poses[-1], "pour": container_pose}[meta.skill]
@@ -330,21 +333,20 @@ def _fit_frame(hand: HandObservation | None, depth: np.ndarray, K: np.ndarray, s
     return hand, observed, fit_hand(hand, observed, K, prior if prior is not None else first[0], first[1], prior)
 
 
-def _hand_frames(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndarray:
-    """The wrist frames (N, 4, 4; table frame) of the per-frame hand fits ``(hand, observed, (s, t))``
-    fitted again with one scale for the recording, the keypoints then combined with the detected
-    pixels (:func:`delta_bt.skills.hand_fit.onto_rays`); a frame without a hand holds the previous one's."""
+def _hand_keypoints(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndarray:
+    """The metric keypoints (N, 21, 3; table frame) of the per-frame hand fits ``(hand, observed,
+    (s, t))`` fitted again with one scale for the recording, then combined with the detected pixels
+    (:func:`delta_bt.skills.hand_fit.onto_rays`); a frame without a hand holds the previous one's."""
     found = [(hand, observed, t) for hand, observed, (_, t) in filter(None, hands)]
     scale, ts = fit_recording(found, K, float(np.median([fit[0] for _, _, fit in filter(None, hands)])))
     fitted = iter(ts)
-    frames = []
+    keypoints = []
     for entry in hands:
         if entry is None:
-            frames.append(frames[-1])
+            keypoints.append(keypoints[-1])
             continue
-        keypoints = onto_rays(scale * entry[0].xyz + next(fitted), entry[0].uv, K)
-        frames.append(wrist_frame(geo.apply(T_table_cam, keypoints)))
-    return np.array(frames)
+        keypoints.append(geo.apply(T_table_cam, onto_rays(scale * entry[0].xyz + next(fitted), entry[0].uv, K)))
+    return np.array(keypoints)
 
 
 def steady_spin(object_poses: np.ndarray, tool_frames: np.ndarray, weight: float) -> np.ndarray:

@@ -104,10 +104,10 @@ def test_recorded_then_parsed_reproduces_the_script(recorded, skill):
     axis = [np.arccos(np.clip(a[:3, 2] @ b[:3, 2], -1.0, 1.0)) for a, b in zip(parsed.object_poses, true_obj)]
     # Object trajectory: median within 4 mm and 1.5 deg (measured here: 0.5 to 3.5 mm, 0.1 to 1.2 deg).
     assert np.median(pos) <= 0.004 and np.degrees(np.median(axis)) <= 1.5
-    # The end-effector trajectory, from noisy keypoints (1.5 px, 3 mm): median within 6 mm and 4.5 deg
-    # (measured with seed 3: pick 1.7 mm 3.9 deg; the rotation is the keypoints', which depth does not fix).
+    # The end-effector trajectory, from noisy keypoints (1.5 px, 3 mm): median within 5 mm and 3 deg
+    # (measured with seed 3: pick 1.4 mm 2.5 deg, place 1.4 mm 1.4 deg, pour 2.1 mm 1.4 deg).
     ee_pos, ee_rot, _ = errors(recorded[skill], parsed)
-    assert np.median(ee_pos) <= 6.0 and np.median(ee_rot) <= 4.5
+    assert np.median(ee_pos) <= 5.0 and np.median(ee_rot) <= 3.0
     assert parsed.reference == {"pick": "initial object pose", "place": "final object pose",
                                 "pour": "target container pose"}[skill]
     assert len(parsed.times) >= 5 and np.all(np.diff(parsed.times) > 0)
@@ -121,9 +121,10 @@ def test_opaque_and_glass_demonstrations_parse_with_the_default_learned_stereo(r
     parsed = parse_demonstration(folder)
     assert parsed.parameters["depth"] == "sim_learned_stereo" and parsed.parameters["lost_frames"] == []
     ee_pos, ee_rot, obj = errors(folder, parsed)
-    # Measured with seed 3 (mm, deg; end effector, then object): cola bottle pick 2.6 4.2 4.6, place
-    # 2.7 2.3 4.3, pour 4.1 3.2 7.2; beaker pick 2.5 4.4 5.7, place 3.8 4.4 17, pour 5.9 5.0 13.
-    assert np.median(ee_pos) <= 7.0 and np.median(ee_rot) <= 6.0
+    # Measured with seed 3 (mm, deg; end effector, then object): cola bottle pick 2.0 2.2 4.6, place
+    # 1.7 1.1 4.3, pour 3.9 1.8 7.8; beaker pick 1.6 1.3 3.0, place 1.5 1.7 5.2, pour 3.5 1.4 11.
+    # The end effector's target is 5 mm and 3 degrees, for opaque and transparent objects alike.
+    assert np.median(ee_pos) <= 5.0 and np.median(ee_rot) <= 3.0
     assert np.median(obj) <= (20.0 if object_type == "beaker" else 10.0)
     assert len(parsed.times) >= 5 and np.all(np.diff(parsed.times) > 0)
 

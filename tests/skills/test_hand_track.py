@@ -9,10 +9,12 @@ from delta_bt.skills.hand_track import (
     free_hand,
     grasp_composed,
     held_hand,
+    rigid_grip,
     segments,
     smooth_ranges,
 )
 from delta_bt.skills.smoothing import reml_whittaker
+from delta_bt.world.hand import skeleton, wrist_frame
 
 EYE = np.array([0.0, -0.45, 0.30])  # the camera, 0.45 m in front of and above the objects
 
@@ -115,3 +117,16 @@ def test_a_free_hand_reaching_at_a_steady_orientation_is_smoothed_to_it():
     out = free_hand(fits, free, EYE)
     assert np.median(_angles(out, reach)) < 0.4 * np.median(_angles(fits, reach))
     np.testing.assert_allclose(free_hand(fits, np.zeros(16, bool), EYE), fits)  # held frames: untouched
+
+
+def test_a_rigid_grip_is_the_mean_hand_shape_fitted_to_all_its_keypoints():
+    rng = np.random.default_rng(5)
+    poses = np.array([geo.transform(geo.rot_x(a) @ geo.rot_y(-np.pi / 2), (0.1, 0.02 * a, 0.2))
+                      for a in np.linspace(0.0, 1.5, 20)])
+    hands = np.array([skeleton(T, 0.07) for T in poses])  # one grip, carried through a turn
+    np.testing.assert_allclose(rigid_grip(hands), poses, atol=1e-9)  # exact keypoints: exact frames
+    noisy = hands + rng.normal(0.0, 0.003, hands.shape)  # a WiLoR-class detector's 3 mm
+    three = np.array([wrist_frame(k) for k in noisy])  # the paper's frame from wrist, thumb and index tips
+    # measured: 4.0 -> 2.1 deg, 1.7 of it one bias: the mean shape's own wrist frame still rests on
+    # three keypoints, averaged over 20 frames
+    assert np.median(_angles(rigid_grip(noisy), poses)) < 0.6 * np.median(_angles(three, poses))

@@ -2,8 +2,10 @@
 
 Refinement happens in the paper's two cases: (1) translation errors, fed back as
 ``Failed to create {action} instance: {error}.``; (2) search failures, fed back as the unmet
-preconditions with the partial plan. It iterates until a fully grounded plan comes out or the
-iteration budget (default 10) is spent; every iteration is logged.
+preconditions with the partial plan. A plan that runs but whose final state misses the goal the
+backend gave with its skeleton (the instruction's goal) is refused like a failed search, its
+unmet goal atoms fed back. It iterates until a fully grounded plan that meets the goal comes out
+or the iteration budget (default 10) is spent; every iteration is logged.
 
 For the paper's ablations the search can be left out (``search=False``): the translated skeleton
 is then only validated, action by action, and must be executable as written; with
@@ -70,6 +72,19 @@ def search_feedback(domain: Domain, result: SearchResult, searched: bool = True)
     return f"Precondition error: {result.failure.describe(domain)}.{searched_text} Partial plan: {partial}."
 
 
+def unmet_goal(goal: frozenset[Atom], final: frozenset[Atom]) -> tuple[Atom, ...]:
+    """The atoms of ``goal`` that do not hold in a plan's ``final`` state, in sorted order."""
+    return tuple(sorted(goal - final))
+
+
+def goal_feedback(unmet: tuple[Atom, ...], result: SearchResult) -> str:
+    """The message for an executable plan that misses the instruction's goal: the unmet goal atoms
+    and the plan."""
+    atoms = ", ".join("(" + " ".join(a) + ")" for a in unmet)
+    plan = " ".join(str(a) for a in result.plan) or "(empty)"
+    return f"Goal error: the plan leaves the goal unmet: {atoms}. Plan: {plan}."
+
+
 def validate_only(domain: Domain, steps: list[Step], init: frozenset[Atom],
                   feasibility: Feasibility | None = None) -> SearchResult:
     """Check ``steps`` as written, inserting nothing (the ablations without plan search)."""
@@ -133,12 +148,13 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
         result = (grounded.search(steps, context.problem.init) if search
                   else validate_only(context.domain, steps, context.problem.init, feasibility))
         last_result = result
-        if result.ok:
+        unmet = unmet_goal(proposal.goal, result.final_state) if result.ok else ()
+        if result.ok and not unmet:
             rounds.append(Iteration(number, proposal.text, (), time.perf_counter() - started))
             log.info("planning iteration %d: grounded plan of %d actions", number, len(result.plan))
             goal = proposal.goal or skeleton_goal(context.domain, result.steps, result.final_state)
             return PlanOutcome(result.plan, result.steps, tuple(steps), goal, tuple(rounds), result, resolved)
-        feedback = [search_feedback(context.domain, result, search)]
+        feedback = [goal_feedback(unmet, result) if unmet else search_feedback(context.domain, result, search)]
         rounds.append(Iteration(number, proposal.text, tuple(feedback), time.perf_counter() - started))
         log.info("planning iteration %d: search failed: %s", number, feedback[0])
         if proposal.text == previous_text:  # a backend that repeats itself will not converge

@@ -8,9 +8,11 @@ from helpers import SCENES
 
 from delta_bt.errors import ConfigError, PlanningError, UnknownNameError
 from delta_bt.planning.backends import BACKENDS, make_backend
+from delta_bt.planning.backends.base import PlannerBackend, Proposal
 from delta_bt.planning.backends.openai import OpenAIBackend, OpenAIConfig
 from delta_bt.planning.backends.rules import FORMS
 from delta_bt.planning.refine import RefinementError, plan_instruction
+from delta_bt.planning.translator import RawStep
 from delta_bt.world.scene import load_scene
 
 SECRET = "sk-test-not-a-real-key-1234567890"
@@ -102,6 +104,37 @@ def test_unrepairable_plans_exhaust_the_refinement_budget(domain, shelf, tmp_pat
         plan_instruction("x", shelf, "replay", domain=domain, replay=str(replies), max_iterations=3)
     assert len(err.value.iterations) == 3
     assert "Precondition error: Place(beaker, coaster): unmet precondition (holding beaker)" in str(err.value)
+
+
+class _Scripted(PlannerBackend):
+    """Proposes the given skeletons in turn, each with the instruction's goal."""
+
+    name = "scripted"
+
+    def __init__(self, goal, *skeletons):
+        self.goal, self.skeletons, self.feedback = frozenset(goal), list(skeletons), []
+
+    def propose(self, context, feedback):
+        self.feedback.append(list(feedback))
+        steps = self.skeletons.pop(0)
+        return Proposal("\n".join(f"{i + 1}. {s}" for i, s in enumerate(steps)), tuple(steps), self.goal)
+
+
+def test_a_plan_that_runs_but_misses_the_goal_is_refused_and_its_unmet_atoms_fed_back(domain, shelf):
+    goal = {("at", "beaker", "coaster"), ("handempty",)}
+    backend = _Scripted(goal, [RawStep("Pick", ("beaker",))],
+                        [RawStep("Pick", ("beaker",)), RawStep("Place", ("beaker", "coaster"))])
+    outcome = plan_instruction("Place the beaker from the shelf onto the coaster.", shelf, backend, domain=domain)
+    assert [i.number for i in outcome.iterations] == [1, 2]
+    assert backend.feedback[1] == [outcome.iterations[0].errors[0]]
+    assert outcome.iterations[0].errors[0] == ("Goal error: the plan leaves the goal unmet: (at beaker coaster), "
+                                               "(handempty). Plan: (face shelf home) (lookfor beaker shelf) "
+                                               "(pick beaker shelf).")
+    assert outcome.goal == frozenset(goal) and [a.name for a in outcome.plan][-1] == "place"
+    # a backend that keeps missing it: no plan, a planning failure that names the unmet goal
+    stuck = _Scripted(goal, [RawStep("Pick", ("beaker",))], [RawStep("Pick", ("beaker",))])
+    with pytest.raises(RefinementError, match=r"Goal error: the plan leaves the goal unmet: \(at beaker coaster\)"):
+        plan_instruction("Place the beaker from the shelf onto the coaster.", shelf, stuck, domain=domain)
 
 
 class FakeChat:

@@ -30,6 +30,20 @@ from delta_bt.world.scene import Scene
 
 log = logging.getLogger(__name__)
 DEFAULT_ITERATIONS = 10
+#: The longest instruction accepted (characters): a request to a robot is a sentence or a few.
+MAX_INSTRUCTION = 1000
+
+
+def checked_instruction(instruction: str) -> str:
+    """``instruction`` with its whitespace collapsed; an empty or over-long one is refused (in a
+    message that does not repeat it)."""
+    text = " ".join(str(instruction).split())
+    if not text:
+        raise PlanningError("the instruction is empty: say what the robot should do, e.g. 'Pick up the beaker.'")
+    if len(text) > MAX_INSTRUCTION:
+        raise PlanningError(f"the instruction is {len(text)} characters long; at most {MAX_INSTRUCTION} are "
+                            "accepted: say it in a sentence or a few")
+    return text
 
 
 @dataclass(frozen=True)
@@ -179,6 +193,7 @@ def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBacke
     """
     from delta_bt.planning.backends import make_backend
 
+    instruction = checked_instruction(instruction)
     domain = domain if domain is not None else load_domain()
     state = state if state is not None else RobotState()
     loop = {k: options.pop(k) for k in ("max_iterations", "feasibility", "max_nodes", "search") if k in options}

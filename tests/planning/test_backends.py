@@ -227,3 +227,14 @@ def test_openai_reply_that_is_not_a_plan_is_fed_back(domain, shelf, monkeypatch)
         outcome = plan_instruction("x", shelf, _backend(chat.url), domain=domain)
     assert "is not an action" in outcome.iterations[0].errors[0]
     assert "is not an action" in chat.requests[1]["body"]["messages"][1]["content"]
+
+
+@pytest.mark.parametrize("instruction, message", [
+    ("", "the instruction is empty: say what the robot should do"),
+    (" \n\t ", "the instruction is empty"),
+    ("pick up the beaker " * 600, "the instruction is 11399 characters long; at most 1000 are accepted"),
+])
+def test_empty_and_overlong_instructions_are_refused_without_repeating_them(domain, shelf, instruction, message):
+    with pytest.raises(PlanningError, match=message) as err:
+        plan_instruction(instruction, shelf, "rules", domain=domain)
+    assert len(str(err.value)) < 120

@@ -238,3 +238,14 @@ def test_empty_and_overlong_instructions_are_refused_without_repeating_them(doma
     with pytest.raises(PlanningError, match=message) as err:
         plan_instruction(instruction, shelf, "rules", domain=domain)
     assert len(str(err.value)) < 120
+
+
+def test_an_ambiguous_name_lists_the_candidates_and_a_way_to_say_one(domain):
+    grocery = load_scene(SCENES / "grocery_stocking.yaml")
+    with pytest.raises(PlanningError) as err:
+        plan_instruction("Pick up the bottle.", grocery, "rules", domain=domain)
+    # the example given must itself name one object: 'the cola bottle' would be ambiguous again
+    assert str(err.value) == ("'bottle' is ambiguous: it could be cola_bottle, cola_bottle_2, glass_bottle, "
+                              "juice_bottle; name one of them (e.g. 'the cola bottle 2')")
+    assert [a.name for a in plan_instruction("Pick up the cola bottle 2.", grocery, "rules", domain=domain).plan][-1] \
+        == "pick"

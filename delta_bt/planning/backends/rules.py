@@ -81,7 +81,16 @@ class RulesBackend(PlannerBackend):
                                 f"{', '.join(context.problem.items)}")
         if len(scores) > 1 and scores[1][0] == scores[0][0]:
             tied = [n for s, n in scores if s == scores[0][0]]
-            raise PlanningError(f"'{phrase}' is ambiguous: it could be {', '.join(tied)}")
+            said = [t.replace("_", " ") for t in tied if self._unique(context, t.replace("_", " ")) == t]
+            hint = f"; name one of them (e.g. 'the {said[0]}')" if said else ""
+            raise PlanningError(f"'{phrase}' is ambiguous: it could be {', '.join(tied)}{hint}")
+        return scores[0][1]
+
+    def _unique(self, context: PlanningContext, phrase: str) -> str | None:
+        """The one object ``phrase`` names unambiguously, or None."""
+        scores = ranked(phrase, self._describe(context))
+        if not scores or scores[0][0] < MIN_SCORE or (len(scores) > 1 and scores[1][0] == scores[0][0]):
+            return None
         return scores[0][1]
 
     def _items(self, context: PlanningContext, phrase: str, location: str) -> list[str]:

@@ -117,7 +117,7 @@ def _compile(args: argparse.Namespace) -> int:
     tree = compile_plan(outcome.plan, domain, lambda a: Skill(f"skill {a}", lambda c, n: (False, "not bound")),
                         retries=args.retries)
     tree_file = yaml_io.TreeFile(tree, args.instruction, str(args.scene), args.seed, {"trajectories": "default"},
-                                 {STATE: problem_from_scene(scene).init})
+                                 {STATE: problem_from_scene(scene).init}, goal=outcome.goal)
     if args.output:
         yaml_io.dump(tree_file, args.output)
         print(f"compiled {len(outcome.plan)} actions into {args.output}")

@@ -3,6 +3,9 @@ version: 1
 instruction: Can you make green liquid in the cylinder?
 scene: config/scenes/chemical_lab.yaml
 seed: null
+goal:
+- [poured, blue_beaker, cylinder]
+- [poured, yellow_flask, cylinder]
 databases: {trajectories: default}
 blackboard:
   /plan/state:

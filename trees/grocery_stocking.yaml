@@ -4,6 +4,14 @@ instruction: Arrange the bottles on the staging area to the shelf in a straight 
   each one directly in front of the previous one.
 scene: config/scenes/grocery_stocking.yaml
 seed: null
+goal:
+- [at, cola_bottle, shelf]
+- [at, cola_bottle_2, shelf]
+- [at, glass_bottle, shelf]
+- [at, juice_bottle, shelf]
+- [in-front-of, cola_bottle_2, glass_bottle]
+- [in-front-of, glass_bottle, juice_bottle]
+- [in-front-of, juice_bottle, cola_bottle]
 databases: {trajectories: default}
 blackboard:
   /plan/state:

@@ -3,6 +3,9 @@ version: 1
 instruction: Place the beaker from the shelf onto the coaster.
 scene: config/scenes/tight_shelf.yaml
 seed: null
+goal:
+- [at, beaker, coaster]
+- [handempty]
 databases: {trajectories: default}
 blackboard:
   /plan/state:

@@ -50,6 +50,7 @@ class RunResult:
     ticks: int = 0
     replans: int = 0
     failed_leaf: str = ""  # "path / to / leaf: feedback" of the last failure
+    goal: frozenset = frozenset()  # the instruction's goal atoms, as the tree file records them
 
 
 def _robot_state(atoms: frozenset) -> RobotState:
@@ -177,4 +178,4 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
             log.close()
     failure = "" if executive.status == Status.SUCCESS else (executive.feedback_message or "timed out")
     return RunResult(executive.status, failure, time.perf_counter() - started, scene, skills, ticks, executive.replans,
-                     executive.failures[-1] if executive.failures else "")
+                     executive.failures[-1] if executive.failures else "", tree_file.goal)

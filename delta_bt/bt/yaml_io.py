@@ -62,6 +62,9 @@ class TreeFile:
     #: The perception stack the tree asks for (:class:`delta_bt.bt.perception_stack.PerceptionSpec`'s
     #: fields; those left out take their defaults, command-line options override them).
     perception: dict = field(default_factory=dict)
+    #: The instruction's goal: the domain's atoms the planner backend gave with its skeleton, which
+    #: a run is judged by (empty: the scene's task family judges it).
+    goal: frozenset = frozenset()
 
 
 def _action_of(node: py_trees.behaviour.Behaviour) -> list[str]:
@@ -87,8 +90,8 @@ def dump(tree_file: TreeFile, path: str | Path) -> Path:
     """Write a tree file (atomically)."""
     blackboard = {k: sorted(list(a) for a in v) if k == STATE else v for k, v in tree_file.blackboard.items()}
     data = {"format": FORMAT, "version": VERSION, "instruction": tree_file.instruction, "scene": tree_file.scene,
-            "seed": tree_file.seed, "databases": tree_file.databases, "blackboard": blackboard,
-            "tree": to_data(tree_file.tree)}
+            "seed": tree_file.seed, **({"goal": sorted(list(a) for a in tree_file.goal)} if tree_file.goal else {}),
+            "databases": tree_file.databases, "blackboard": blackboard, "tree": to_data(tree_file.tree)}
     if tree_file.perception:
         data = {**{k: v for k, v in data.items() if k != "tree"}, "perception": tree_file.perception,
                 "tree": data["tree"]}
@@ -182,7 +185,8 @@ def load(path: str | Path, domain: Domain, skills: Callable[[GroundAction], Skil
     if data.get("version") != VERSION:
         raise doc.error(("version",), f"version {data.get('version')!r} is not supported (this is {VERSION})",
                         TreeError)
-    valid = {"format", "version", "instruction", "scene", "seed", "databases", "blackboard", "perception", "tree"}
+    valid = {"format", "version", "instruction", "scene", "seed", "goal", "databases", "blackboard", "perception",
+             "tree"}
     unknown = [k for k in data if k not in valid]
     if unknown:
         raise doc.error((unknown[0],), f"unknown key; valid: {', '.join(sorted(valid))}", TreeError)
@@ -197,7 +201,30 @@ def load(path: str | Path, domain: Domain, skills: Callable[[GroundAction], Skil
             raise doc.error(("blackboard", STATE), "expected a list of atoms, e.g. [[facing, home]]",
                             TreeError) from None
     return TreeFile(tree, str(data.get("instruction", "")), str(data.get("scene", "")), data.get("seed"),
-                    dict(data.get("databases") or {}), blackboard, perception_block(doc))
+                    dict(data.get("databases") or {}), blackboard, perception_block(doc), _goal(doc, domain))
+
+
+def _goal(doc: config.YamlDoc, domain: Domain) -> frozenset:
+    """The tree file's ``goal``: a list of the domain's atoms, each a list ``[predicate, arg, ...]``."""
+    value = doc.data.get("goal")
+    if value is None:
+        return frozenset()
+    example = "e.g. [[at, beaker, coaster], [handempty]]"
+    if not isinstance(value, list):
+        raise doc.error(("goal",), f"expected a list of atoms, {example}", TreeError)
+    atoms = []
+    for i, atom in enumerate(value):
+        if not (isinstance(atom, list) and atom and all(isinstance(v, str) for v in atom)):
+            raise doc.error(("goal", i), f"expected an atom [predicate, argument, ...], {example}", TreeError)
+        arity = domain.predicates.get(atom[0])
+        if arity is None:
+            raise doc.error(("goal", i), f"unknown predicate '{atom[0]}'; the domain's: "
+                            f"{', '.join(sorted(domain.predicates))}", TreeError)
+        if len(atom) - 1 != len(arity):
+            raise doc.error(("goal", i), f"'{atom[0]}' takes {len(arity)} argument(s), not {len(atom) - 1}",
+                            TreeError)
+        atoms.append(tuple(atom))
+    return frozenset(atoms)
 
 
 def perception_block(doc: config.YamlDoc) -> dict:

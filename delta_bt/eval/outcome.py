@@ -10,14 +10,18 @@ the reason), following the paper's failure breakdown:
   failed otherwise (a grasp that did not hold, an object that toppled);
 * ``motion``: global planning, IK, tracking or pre-execution validation found no motion (nothing
   was executed);
+* ``task``: the tree succeeded but the world does not meet the instruction's goal (the atoms the
+  planner backend gave, recorded in the tree file: :mod:`delta_bt.eval.goal_check`; a tree file
+  without a goal is judged by its scene's task family, :mod:`delta_bt.eval.tasks`);
 * ``spill``: the task check failed with liquid spilled.
 """
 
 from __future__ import annotations
 
+from delta_bt.eval.goal_check import text, unmet
 from delta_bt.eval.tasks import check
 
-CATEGORIES = ("planning", "perception", "motion", "execution", "spill")
+CATEGORIES = ("planning", "perception", "motion", "execution", "task", "spill")
 _MOTION_WORDS = ("global", "tracking", "ik:", "validate", "not executed", "no collision-free path",
                  "no arm configuration", "no free motion", "configuration is invalid")
 #: The simulator's words for an executed trajectory it stopped at a contact.
@@ -56,8 +60,16 @@ def run_failure(result, truth) -> dict | None:
         return {"node": node, "reason": reason, "category": category}
     if truth is None:
         return None
+    if result.goal:
+        missed = unmet(result.goal, truth.sim, result.scene)
+        if not missed:
+            return None
+        reason = "unmet goal " + "; ".join(f"{text(atom)}: {why}" for atom, why in missed)
+        spilled = all("spilled" in why and "holds" not in why for _, why in missed)
+        return {"node": "task", "reason": reason, "category": "spill" if spilled else "task",
+                "unmet": [text(atom) for atom, _ in missed]}
     ok, why = check(truth.sim)
     if ok:
         return None
     spilled = "spilled" in why and "holds" not in why
-    return {"node": "task", "reason": why, "category": "spill" if spilled else "execution"}
+    return {"node": "task", "reason": why, "category": "spill" if spilled else "task"}

@@ -20,7 +20,7 @@ from delta_bt.files import write_bytes_atomic, write_text_atomic
 TASK_TITLES = {"tight_shelf": "Task 1: tight shelf", "chemical_lab": "Task 2: chemical lab",
                "grocery_stocking": "Task 3: grocery stocking"}
 COLORS = {"success": "#4c9a2a", "planning": "#4c73c7", "perception": "#e57c25", "motion": "#c7a04c",
-          "execution": "#c0392b", "spill": "#8e5ea2"}
+          "execution": "#c0392b", "task": "#7f8c8d", "spill": "#8e5ea2"}
 HEADING = "## Results"
 
 

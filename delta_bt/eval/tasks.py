@@ -27,7 +27,7 @@ def check(sim, parameters: dict | None = None) -> tuple[bool, str]:
     if family == "tight_shelf":
         target = scene.role("target")
         obj = sim.object(target.name)
-        if _stands_on(sim, target.name, "coaster"):
+        if stands_on(sim, target.name, "coaster"):
             return True, ""
         stance = "upright" if obj.upright else "not upright"
         return False, f"'{target.name}' is {stance} at {obj.location or 'no location'}"
@@ -39,7 +39,7 @@ def check(sim, parameters: dict | None = None) -> tuple[bool, str]:
         return False, (f"'{target.name}' holds {color or 'nothing'} (wanted {wanted}), "
                        f"{sim.state.spilled_ml:.1f} mL spilled (at most {MAX_SPILL_ML:g})")
     bottles = list(scene.objects)
-    off = [n for n in bottles if not _stands_on(sim, n, "shelf")]
+    off = [n for n in bottles if not stands_on(sim, n, "shelf")]
     if off:
         return False, f"not standing on the shelf: {', '.join(off)}"
     xy = np.array([sim.object(n).T_world_object[:2, 3] for n in bottles])
@@ -54,7 +54,7 @@ def check(sim, parameters: dict | None = None) -> tuple[bool, str]:
     return True, ""
 
 
-def _stands_on(sim, name: str, location: str) -> bool:
+def stands_on(sim, name: str, location: str) -> bool:
     """Whether object ``name`` stands upright on ``location``'s surface, inside its rectangle (a
     shelf's compartment is a location of its own, on the same surface)."""
     obj, loc = sim.object(name), sim.scene.locations[location]

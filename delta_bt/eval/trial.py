@@ -133,7 +133,7 @@ def write_tree(outcome, instruction: str, scene, scene_path: str | Path, path: P
     tree = compile_plan(outcome.plan, load_domain(), lambda a: Skill(f"skill {a}", lambda c, n: (False, "not bound")),
                         retries=retries)
     tree_file = yaml_io.TreeFile(tree, instruction, str(scene_path), scene.seed, {"trajectories": "default"},
-                                 {STATE: problem_from_scene(scene).init})
+                                 {STATE: problem_from_scene(scene).init}, goal=outcome.goal)
     return yaml_io.dump(tree_file, path)
 
 

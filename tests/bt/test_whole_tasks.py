@@ -44,3 +44,21 @@ def test_a_shipped_tree_runs_in_a_variation_drawn_with_other_objects(task, seed,
     code = main(["run", str(tree), "--seed", str(seed), "--json"])
     report = json.loads(capsys.readouterr().out)
     assert code == 0 and report["success"] is True, report["failure"]
+
+
+def test_a_run_is_judged_by_its_own_instructions_goal(tmp_path, capsys):
+    # "Pick up the beaker." is not the tight shelf's paper task: it succeeds when the beaker is held.
+    # The same run with the goal of placing it on the coaster is a task failure naming that atom.
+    scene = str(SCENES / "tight_shelf.yaml")
+    tree = tmp_path / "tree.yaml"
+    assert main(["compile", "Pick up the beaker.", "--scene", scene, "-o", str(tree)]) == 0
+    assert "goal:\n- [holding, beaker]\n" in tree.read_text()
+    capsys.readouterr()
+    code = main(["run", str(tree), "--seed", "3", "--json"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and report["success"] is True, report["failure"]
+    tree.write_text(tree.read_text().replace("- [holding, beaker]\n", "- [at, beaker, coaster]\n"))
+    code = main(["run", str(tree), "--seed", "3", "--json"])
+    failure = json.loads(capsys.readouterr().out)["failure"]
+    assert code == 1 and failure["category"] == "task" and failure["unmet"] == ["(at beaker coaster)"]
+    assert failure["reason"].startswith("unmet goal (at beaker coaster): 'beaker' is ")

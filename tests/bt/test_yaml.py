@@ -67,6 +67,10 @@ tree:
     ("tree:\n", "perception: {colour: red}\ntree:\n",
      r"key 'perception.colour': unknown stage; valid: depth, segmenter, pose, meshes"),
     ("tree:\n", "perception: oracle\ntree:\n", r"key 'perception': expected a mapping"),
+    ("tree:\n", "goal: [[at, beaker]]\ntree:\n", r"tree.yaml:3: key 'goal\[0\]': 'at' takes 2 argument\(s\), not 1"),
+    ("tree:\n", "goal: [[onto, beaker, coaster]]\ntree:\n",
+     r"key 'goal\[0\]': unknown predicate 'onto'; the domain's: "),
+    ("tree:\n", "goal: (at beaker coaster)\ntree:\n", r"key 'goal': expected a list of atoms, e.g. \[\[at, beaker"),
 ])
 def test_bad_tree_files_name_file_line_and_key(tmp_path, domain, old, new, message):
     path = tmp_path / "tree.yaml"
@@ -103,5 +107,17 @@ def test_shipped_trees_load_and_match_a_fresh_compile(tmp_path, domain, task):
     scene = load_scene(SCENES / f"{task}.yaml")
     out = tmp_path / "tree.yaml"
     assert main(["compile", scene.instruction(), "--scene", str(SCENES / f"{task}.yaml"), "-o", str(out)]) == 0
-    assert yaml_io.same_tree(loaded.tree, yaml_io.load(out, domain, skills).tree)
+    fresh = yaml_io.load(out, domain, skills)
+    assert yaml_io.same_tree(loaded.tree, fresh.tree)
     assert loaded.blackboard[STATE] == problem_from_scene(scene).init
+    assert loaded.goal and loaded.goal == fresh.goal  # the instruction's goal, which a run is judged by
+
+
+def test_a_tree_file_keeps_the_instructions_goal(tmp_path, domain, compiled):
+    scene, plan, init = compiled
+    path = tmp_path / "tree.yaml"
+    goal = frozenset({("at", "beaker", "coaster"), ("handempty",)})
+    yaml_io.dump(yaml_io.TreeFile(compile_plan(plan, domain, skills), scene.instruction(), scene.source, None, {},
+                                  {STATE: init}, goal=goal), path)
+    assert yaml_io.load(path, domain, skills).goal == goal
+    assert "goal:\n- [at, beaker, coaster]\n- [handempty]\n" in path.read_text()

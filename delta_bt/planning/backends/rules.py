@@ -152,10 +152,9 @@ class RulesBackend(PlannerBackend):
 
     def _pour_steps(self, context: PlanningContext, sources: list[str], target: str) -> tuple[list, list]:
         steps, goal = [], []
-        for source in sources:
+        for source in sources:  # each source is put back, but the instruction asks only for the pour
             steps += [*self._take(context, source), RawStep("Pour", (source, target)), RawStep("PlaceBack", (source,))]
-            home = next(a[-1] for a in context.problem.init if a[0] in ("at", "picked-from") and a[1] == source)
-            goal += [("poured", source, target), ("at", source, home)]
+            goal.append(("poured", source, target))
         return steps, goal
 
     def _mix(self, context: PlanningContext, color: str, target: str) -> tuple[list, list]:

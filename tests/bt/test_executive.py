@@ -40,10 +40,9 @@ def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
     log = tmp_path / "run.jsonl"
     code = main(["run", str(tree), "--json", "--log", str(log)])
     report = json.loads(capsys.readouterr().out)
-    # Holding the beaker is not the tight-shelf task: the run itself succeeds, the task check fails.
-    assert code == 1 and report["success"] is False and report["task"] == "tight_shelf"
-    assert report["failure"]["node"] == "task"
-    assert "'beaker' is upright at no location" in report["failure"]["reason"]
+    # The run is judged by its own instruction's goal, (holding beaker), not by the tight shelf's task.
+    assert code == 0 and report["success"] is True and report["task"] == "tight_shelf"
+    assert report["failure"] is None
     lines = [json.loads(line) for line in log.read_text().splitlines()]
     header, snapshots = lines[0], lines[1:]  # the schema: README, "Watching a run"
     assert header["schema"] == "delta-bt.run-log" and snapshots and "/plan/state" in snapshots[0]["blackboard"]["data"]

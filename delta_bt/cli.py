@@ -131,6 +131,7 @@ def _compile(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from delta_bt.bt.executive import run_tree
+    from delta_bt.bt.snapshot import append_task_check
     from delta_bt.eval.outcome import run_failure
     from delta_bt.eval.session import OpenedWorld
 
@@ -157,6 +158,8 @@ def _run(args: argparse.Namespace) -> int:
     report = {"success": done, "task": result.scene.spec.task.family if result.scene.spec.task else None,
               "seed": args.seed, "failure": failure, "duration_s": round(result.seconds, 2),
               "replans": result.replans, "ticks": result.ticks}
+    if args.log:
+        append_task_check(args.log, done, failure)
     if args.json:
         print(json.dumps(report))
     else:

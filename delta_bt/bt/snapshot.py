@@ -11,7 +11,9 @@ collision boxes, demonstrated and retargeted waypoints, planned path, perceived 
 
 from __future__ import annotations
 
+import json
 import time
+from pathlib import Path
 
 import numpy as np
 import py_trees
@@ -23,6 +25,8 @@ from delta_bt.bt.replan import ReplanningExecutive
 
 SNAPSHOT_SCHEMA = "delta-bt.snapshot"
 LOG_SCHEMA = "delta-bt.run-log"
+#: The record ``delta-bt run --log`` ends a finished run's log with: the task check's verdict.
+TASK_CHECK_SCHEMA = "delta-bt.task-check"
 VERSION = 1
 STATUSES = tuple(s.name for s in Status)
 #: Most points of the perceived cloud a snapshot carries (evenly subsampled).
@@ -282,3 +286,10 @@ def log_header(tree_path: str, instruction: str, scene, robot, world: str, stack
             "perception": stack.spec.to_dict() | {"truth": stack.spec.truth_stages, "mesh_of": dict(stack.mesh_names)},
             "robot": {"directory": str(robot.directory), "joints": list(robot.config.arm_joints)},
             "started": round(time.time(), 3)}
+
+
+def append_task_check(log_path: str | Path, success: bool, failure: dict | None) -> None:
+    """End a finished run's log with the task check's verdict (what ``delta-bt run`` printed)."""
+    with open(log_path, "a", encoding="utf-8") as log:
+        log.write(json.dumps({"schema": TASK_CHECK_SCHEMA, "version": VERSION, "success": success,
+                              "failure": failure}) + "\n")

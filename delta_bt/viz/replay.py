@@ -13,7 +13,7 @@ import bisect
 import json
 from pathlib import Path
 
-from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA, SNAPSHOT_SCHEMA, STATUSES, VERSION
+from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA, SNAPSHOT_SCHEMA, STATUSES, TASK_CHECK_SCHEMA, VERSION
 from delta_bt.errors import ConfigError, DeltaBTError
 from delta_bt.viz.live import start_servers, stop_servers
 from delta_bt.viz.meshcat_process import MeshcatProcess
@@ -42,6 +42,7 @@ class RunLog:
         self.timeline: list[dict] = []
         self.layer_lines: dict[str, list[int]] = {layer: [] for layer in GEOMETRY_LAYERS}
         self.truncated = False
+        self.task_check: dict | None = None  # the verdict a finished run's log ends with
         try:
             with self.path.open("rb") as handle:
                 self._read(handle)
@@ -69,6 +70,9 @@ class RunLog:
                     return
                 raise self.error(number, None, f"not JSON ({exc.msg}); each line after the header is one "
                                                 "snapshot object") from None
+            if isinstance(snapshot, dict) and snapshot.get("schema") == TASK_CHECK_SCHEMA:
+                self.task_check = snapshot
+                continue
             self._check(snapshot, number)
             self.offsets.append(start)
             self.timeline.append(self._entry(snapshot, previous, number))

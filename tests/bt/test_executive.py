@@ -44,7 +44,8 @@ def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
     assert code == 0 and report["success"] is True and report["task"] == "tight_shelf"
     assert report["failure"] is None
     lines = [json.loads(line) for line in log.read_text().splitlines()]
-    header, snapshots = lines[0], lines[1:]  # the schema: README, "Watching a run"
+    header, snapshots, verdict = lines[0], lines[1:-1], lines[-1]  # the schema: README, "Watching a run"
+    assert verdict == {"schema": "delta-bt.task-check", "version": 1, "success": True, "failure": None}
     assert header["schema"] == "delta-bt.run-log" and snapshots and "/plan/state" in snapshots[0]["blackboard"]["data"]
     assert {n["status"] for line in snapshots for n in line["behaviours"].values()} >= {"RUNNING", "SUCCESS"}
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA
+from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA, TASK_CHECK_SCHEMA
 from delta_bt.cli import main
 from delta_bt.viz.replay import Replay, RunLog
 
@@ -35,7 +35,9 @@ def test_the_terminal_view_shows_the_tree_with_statuses(cli_run):
 def test_the_log_has_a_header_and_a_snapshot_per_tick_with_the_scene(cli_run):
     _, _, log = cli_run
     lines = [json.loads(line) for line in log.read_text().splitlines()]
-    header, snapshots = lines[0], lines[1:]
+    header, snapshots, verdict = lines[0], lines[1:-1], lines[-1]
+    assert verdict["schema"] == TASK_CHECK_SCHEMA and verdict["success"] is False  # what the command printed
+    assert verdict["failure"]["node"] == "task"
     assert header["schema"] == LOG_SCHEMA and header["scene"]["name"] == "tight_shelf"
     assert [s["tick"] for s in snapshots] == list(range(1, len(snapshots) + 1))
     assert snapshots[-1]["status"] == "SUCCESS"
@@ -53,7 +55,8 @@ def test_the_log_has_a_header_and_a_snapshot_per_tick_with_the_scene(cli_run):
 def test_a_log_read_back_gives_the_timeline_and_the_scene_at_any_snapshot(cli_run):
     _, _, path = cli_run
     log = RunLog(path)
-    assert len(log) == len(path.read_text().splitlines()) - 1 and not log.truncated
+    assert len(log) == len(path.read_text().splitlines()) - 2 and not log.truncated  # the header, the verdict
+    assert log.task_check["success"] is False
     assert log.timeline[-1]["status"] == "SUCCESS"
     last = log.scene_at(len(log) - 1)
     # Every layer comes from the last snapshot up to the end that carried it.

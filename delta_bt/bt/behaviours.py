@@ -18,7 +18,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 import py_trees
 from py_trees.common import Access, Status
 
-from delta_bt.planning.domain import ActionSchema, substitute
+from delta_bt.planning.domain import ActionSchema, atom_text, substitute
 from delta_bt.types import GroundAction
 
 STATE = "/plan/state"
@@ -55,7 +55,7 @@ class Guard(Declared):
         needed = (substitute(t, self.binding) for t in self.schema.precondition)
         unmet = [atom for atom in needed if atom not in state]
         if unmet:
-            self.feedback_message = "unmet precondition " + ", ".join("(" + " ".join(a) + ")" for a in unmet)
+            self.feedback_message = "unmet precondition " + ", ".join(atom_text(a) for a in unmet)
             return Status.FAILURE
         self.feedback_message = "preconditions hold"
         return Status.SUCCESS

@@ -28,11 +28,6 @@ from delta_bt.eval.tasks import MAX_SPILL_ML, ROW_LATERAL, SPACING_MAX, SPACING_
 WORLD_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between")
 
 
-def text(atom: tuple) -> str:
-    """An atom as PDDL text: ``(at beaker coaster)``."""
-    return "(" + " ".join(atom) + ")"
-
-
 def unmet(goal, sim, initial) -> list[tuple[tuple, str]]:
     """The goal atoms (sorted) that the world ``sim`` (SIMULATION ONLY) does not satisfy, each with
     why; ``initial`` is the scene as the run started (the liquids the sources held)."""

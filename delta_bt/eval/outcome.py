@@ -18,8 +18,9 @@ the reason), following the paper's failure breakdown:
 
 from __future__ import annotations
 
-from delta_bt.eval.goal_check import text, unmet
+from delta_bt.eval.goal_check import unmet
 from delta_bt.eval.tasks import check
+from delta_bt.planning.domain import atom_text
 
 CATEGORIES = ("planning", "perception", "motion", "execution", "task", "spill")
 _MOTION_WORDS = ("global", "tracking", "ik:", "validate", "not executed", "no collision-free path",
@@ -64,10 +65,10 @@ def run_failure(result, truth) -> dict | None:
         missed = unmet(result.goal, truth.sim, result.scene)
         if not missed:
             return None
-        reason = "unmet goal " + "; ".join(f"{text(atom)}: {why}" for atom, why in missed)
+        reason = "unmet goal " + "; ".join(f"{atom_text(atom)}: {why}" for atom, why in missed)
         spilled = all("spilled" in why and "holds" not in why for _, why in missed)
         return {"node": "task", "reason": reason, "category": "spill" if spilled else "task",
-                "unmet": [text(atom) for atom, _ in missed]}
+                "unmet": [atom_text(atom) for atom, _ in missed]}
     ok, why = check(truth.sim)
     if ok:
         return None

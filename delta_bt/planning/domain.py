@@ -21,6 +21,11 @@ from delta_bt.types import GroundAction
 
 Atom = tuple[str, ...]
 
+
+def atom_text(atom: Atom) -> str:
+    """An atom as PDDL text: ``(at beaker coaster)``."""
+    return "(" + " ".join(atom) + ")"
+
 DEFAULT_DOMAIN = config.CONFIG_ROOT.parent / "domains" / "delta.pddl"
 #: Prefix of parameters bound from the state rather than given.
 BOUND_PREFIX = "?cur-"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from delta_bt.planning.domain import Atom, Domain
+from delta_bt.planning.domain import Domain, atom_text
 from delta_bt.planning.problem import Problem
 from delta_bt.planning.search import Step, StepFailure, simulate
 from delta_bt.types import GroundAction
@@ -25,7 +25,7 @@ class Explanation:
             return out
         f = self.failure
         out.append(f"action {f.index + 1} fails: {f.describe(domain)}")
-        out.append("state before it: " + " ".join(_atom(a) for a in sorted(f.state)))
+        out.append("state before it: " + " ".join(atom_text(a) for a in sorted(f.state)))
         return out
 
     def to_dict(self, domain: Domain) -> dict:
@@ -33,13 +33,11 @@ class Explanation:
         failure = None
         if self.failure is not None:
             failure = {"index": self.failure.index + 1, "action": self.failure.step.paper(domain),
-                       "unmet": [_atom(a) for a in self.failure.unmet], "reason": self.failure.reason,
-                       "state": [_atom(a) for a in sorted(self.failure.state)]}
+                       "unmet": [atom_text(a) for a in self.failure.unmet], "reason": self.failure.reason,
+                       "state": [atom_text(a) for a in sorted(self.failure.state)]}
         return {"executable": self.failure is None, "executed": [str(a) for a in self.executed], "failure": failure}
 
 
-def _atom(a: Atom) -> str:
-    return "(" + " ".join(a) + ")"
 
 
 def explain(domain: Domain, problem: Problem, steps: list[Step]) -> Explanation:

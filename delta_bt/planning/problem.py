@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from delta_bt.planning.domain import Atom
+from delta_bt.planning.domain import Atom, atom_text
 from delta_bt.types import GroundAction
 from delta_bt.world.facts import planning_locations, scene_facts
 from delta_bt.world.robot_state import RobotState
@@ -32,18 +32,15 @@ class Problem:
 
     def to_pddl(self, domain_name: str = "delta") -> str:
         """The problem in PDDL."""
-        def atom(a: Atom) -> str:
-            return "(" + " ".join(a) + ")"
-
         lines = [f"(define (problem {self.name})", f"  (:domain {domain_name})", "  (:objects"]
         if self.items:
             lines.append("    " + " ".join(self.items) + " - item")
         lines.append("    " + " ".join(self.locations) + " - location)")
         lines.append("  (:init")
-        lines += [f"    {atom(a)}" for a in sorted(self.init)]
+        lines += [f"    {atom_text(a)}" for a in sorted(self.init)]
         lines.append("  )")
         goal = sorted(self.goal)
-        lines.append("  (:goal (and " + " ".join(atom(a) for a in goal) + "))" if goal else "  (:goal (and))")
+        lines.append("  (:goal (and " + " ".join(atom_text(a) for a in goal) + "))" if goal else "  (:goal (and))")
         lines.append(")")
         return "\n".join(lines) + "\n"
 

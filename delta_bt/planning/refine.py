@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext
-from delta_bt.planning.domain import Atom, Domain, load_domain
+from delta_bt.planning.domain import Atom, Domain, atom_text, load_domain
 from delta_bt.planning.problem import Problem, problem_from_scene
 from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step, simulate
 from delta_bt.planning.translator import ReplyFormatError, TranslationError, parse_reply, translate
@@ -94,7 +94,7 @@ def unmet_goal(goal: frozenset[Atom], final: frozenset[Atom]) -> tuple[Atom, ...
 def goal_feedback(unmet: tuple[Atom, ...], result: SearchResult) -> str:
     """The message for an executable plan that misses the instruction's goal: the unmet goal atoms
     and the plan."""
-    atoms = ", ".join("(" + " ".join(a) + ")" for a in unmet)
+    atoms = ", ".join(atom_text(a) for a in unmet)
     plan = " ".join(str(a) for a in result.plan) or "(empty)"
     return f"Goal error: the plan leaves the goal unmet: {atoms}. Plan: {plan}."
 

@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from itertools import product
 
-from delta_bt.planning.domain import KEY_ACTIONS, PLACEMENT_ACTIONS, Atom, Domain, substitute
+from delta_bt.planning.domain import KEY_ACTIONS, PLACEMENT_ACTIONS, Atom, Domain, atom_text, substitute
 from delta_bt.types import GroundAction
 
 #: Feasibility hook: given a symbolically applicable ground action, the state before it and the
@@ -55,7 +55,7 @@ class StepFailure:
 
     def describe(self, domain: Domain) -> str:
         """One line: the action and its unmet preconditions."""
-        unmet = ", ".join("(" + " ".join(a) + ")" for a in self.unmet)
+        unmet = ", ".join(atom_text(a) for a in self.unmet)
         detail = f"unmet precondition {unmet}" if unmet else ""
         if self.reason:
             detail = f"{detail}; {self.reason}" if detail else self.reason

@@ -33,6 +33,13 @@ FORMS = (
 _THE = r"(?:the\s+)?"
 
 
+def _sole(scores: list[tuple[float, str]]) -> str | None:
+    """The best-scored name of ``scores`` (best first) when it matches well enough and no other ties it."""
+    if not scores or scores[0][0] < MIN_SCORE or (len(scores) > 1 and scores[1][0] == scores[0][0]):
+        return None
+    return scores[0][1]
+
+
 class RulesBackend(PlannerBackend):
     """Deterministic instruction parser (the offline default)."""
 
@@ -88,10 +95,7 @@ class RulesBackend(PlannerBackend):
 
     def _unique(self, context: PlanningContext, phrase: str) -> str | None:
         """The one object ``phrase`` names unambiguously, or None."""
-        scores = ranked(phrase, self._describe(context))
-        if not scores or scores[0][0] < MIN_SCORE or (len(scores) > 1 and scores[1][0] == scores[0][0]):
-            return None
-        return scores[0][1]
+        return _sole(ranked(phrase, self._describe(context)))
 
     def _items(self, context: PlanningContext, phrase: str, location: str) -> list[str]:
         # the objects the instruction meant: those at the location when it was given (the scene's
@@ -107,10 +111,10 @@ class RulesBackend(PlannerBackend):
 
     @staticmethod
     def _location(context: PlanningContext, phrase: str) -> str:
-        scores = ranked(phrase, list(context.problem.locations))
-        if not scores or scores[0][0] < MIN_SCORE or (len(scores) > 1 and scores[1][0] == scores[0][0]):
+        name = _sole(ranked(phrase, list(context.problem.locations)))
+        if name is None:
             raise PlanningError(f"no location matches '{phrase}'; locations: {', '.join(context.problem.locations)}")
-        return scores[0][1]
+        return name
 
     def _place_target(self, context: PlanningContext, phrase: str) -> tuple[str, str]:
         """('location', name) or ('item', name) for a destination phrase."""

@@ -96,7 +96,7 @@ class CarrySkills:
         planner = LastInchPlanner(self.robot, cmap, self.arm.gripper_width(), held=self._held(),
                                   transit_held=self._held(TRANSIT_MARGIN),
                                   target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
-                                  face_base=skill == "pour",
+                                  face_base=skill == "pour", carry_tilt=self._carry_tilt(),
                                   global_config=GlobalPlannerConfig(time_budget_s=PLANNING_S * (attempt + 1)))
         above = None
         if skill == "place":
@@ -117,9 +117,12 @@ class CarrySkills:
         self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
         if not plan.ok:
             return False, f"{what}: {plan.reason[:300]}"
-        checker = MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(),
-                                target=None if reference is None else (reference, T_base_ref))
-        for trajectory, part in ((plan.approach, "approach"), (plan.follow, "last inch")):
+        # on the way the held container stays within its carry tilt; the last inch tilts it as demonstrated
+        target = None if reference is None else (reference, T_base_ref)
+        checkers = (MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target,
+                                  carry_tilt=self._carry_tilt()),
+                    MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target))
+        for trajectory, checker, part in zip((plan.approach, plan.follow), checkers, ("approach", "last inch")):
             ok, why = self._run(trajectory, checker, f"{what}: {part}")
             if not ok:
                 return False, why

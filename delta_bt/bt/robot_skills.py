@@ -11,7 +11,8 @@ into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
 * ``place(o, l)`` / ``placeback(o)`` / ``placeinfront(o, r)``: the place demonstration's object
   motion retargeted to the target pose with the robot's actual grasp, release, retreat;
 * ``pour(s, d)``: the pour demonstration's object motion relative to the container;
-* ``initpose()``: back to the home configuration.
+* ``initpose()``: back to the home configuration (holding a container: to the home pose's place,
+  the container upright, :func:`delta_bt.skills.carrying.upright_tool`).
 
 The skills with an object in the gripper (place, place back, place in front, pour) are in
 :mod:`delta_bt.bt.carry_skills`; what the robot sees and keeps of its views (the collision map,
@@ -30,7 +31,7 @@ import numpy as np
 from delta_bt import geometry as geo
 from delta_bt.bt.carry_skills import TRANSIT_MARGIN, CarrySkills
 from delta_bt.bt.perception_stack import PerceptionStack
-from delta_bt.bt.robot_view import RobotView
+from delta_bt.bt.robot_view import SECOND_VIEW_AGREE, RobotView
 from delta_bt.bt.views import LOOK_RETRY_BACK
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
@@ -39,6 +40,7 @@ from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
+from delta_bt.skills.carrying import carry_tilt, upright_tool
 from delta_bt.skills.mesh_db import padded
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
@@ -93,6 +95,9 @@ class Memory:
     #: Where (location name) each object was last picked up, and last let go.
     picked_at: dict[str, str] = field(default_factory=dict)
     released_at: dict[str, str] = field(default_factory=dict)
+    #: Glasses seen, but not looked for, from a view with nothing in the gripper (name -> pose):
+    #: a later look past what the robot holds is checked against them (``RobotView._glimpse``).
+    glimpses: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 class RobotSkills(RobotView, CarrySkills):
@@ -140,6 +145,14 @@ class RobotSkills(RobotView, CarrySkills):
         model = self.models[self.memory.held]
         return (padded(model, margin) if margin > 0 else model, self.memory.T_tool_held)
 
+    def _carry_tilt(self) -> float | None:
+        """How far (rad) a motion between skills may tilt what the gripper holds
+        (:func:`delta_bt.skills.carrying.carry_tilt`: a container may hold liquid)."""
+        if self.memory.held is None:
+            return None
+        T = self._tool_pose() @ self.memory.T_tool_held
+        return carry_tilt(self.models[self.memory.held], geo.tilt_angle(T[:3, :3]))
+
     def _run(self, trajectory, checker, what: str) -> tuple[bool, str]:
         self.last_trajectory = trajectory
         problems = validate(trajectory, checker, self.arm.joint_positions())
@@ -153,19 +166,22 @@ class RobotSkills(RobotView, CarrySkills):
         first one that keeps it :data:`TRANSIT_MARGIN` clear of everything, then the exact one (the
         start or the goal may lie closer: just after a lift, a view under a board)."""
         cmap, width = self._map(without), self.arm.gripper_width()
-        exact = MotionChecker(self.robot, cmap, width, self._held())
+        tilt = self._carry_tilt()
+        exact = MotionChecker(self.robot, cmap, width, self._held(), carry_tilt=tilt)
         if self.memory.held is None:
             return (exact,)
-        return MotionChecker(self.robot, cmap, width, self._held(TRANSIT_MARGIN)), exact
+        return MotionChecker(self.robot, cmap, width, self._held(TRANSIT_MARGIN), carry_tilt=tilt), exact
 
-    def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None) -> tuple[bool, str]:
-        """Plan to the tool pose ``T_tool`` and move there (validated with the exact checker)."""
+    def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None,
+                 seed: np.ndarray | None = None) -> tuple[bool, str]:
+        """Plan to the tool pose ``T_tool`` and move there (validated with the exact checker); the
+        goal configuration is the IK solution nearest ``seed`` (default: the current one)."""
         q = self.arm.joint_positions()
         checkers = self._checkers(without)
         why = ""
         for checker in checkers:
             try:
-                goal = self.ik.solve(T_tool, q, accept=checker.valid)
+                goal = self.ik.solve(T_tool, q if seed is None else seed, accept=checker.valid)
             except IKError as exc:
                 why = str(exc)
                 continue
@@ -206,6 +222,13 @@ class RobotSkills(RobotView, CarrySkills):
         return self._move_to(self._view_pose(location), f"face {location}")
 
     def _initpose(self, action, attempt):
+        if self._carry_tilt() is not None:
+            # The home pose's tool points down: it would hold a container on its side. Holding one,
+            # the arm goes to the home pose's place with the container upright.
+            # (the arm's posture near the home configuration's, from which the skills start)
+            q_home = self.robot.named("home")
+            return self._move_to(upright_tool(self.robot.tool_pose(q_home), self.memory.T_tool_held), "initpose",
+                                 seed=q_home)
         checkers = self._checkers()
         for checker in checkers:
             path = plan_joint_path(checker, self.arm.joint_positions(), self.robot.named("home"),
@@ -232,8 +255,17 @@ class RobotSkills(RobotView, CarrySkills):
         result = self._locate(name, action.args[1])
         if not result.found:
             return False, f"lookfor {name}: {result.reason}"
-        seen_past_held = self.memory.held is not None and self.models[name].transparent
-        self.memory.poses[name] = self._second_view(name, action.args[1], result) if seen_past_held else result.pose
+        if self.memory.held is None:
+            self.memory.poses[name] = result.pose
+            self._glimpse(action.args[1])
+        elif self.models[name].transparent:  # seen past what it holds: its foot hidden, its range uncertain
+            glimpse = self.memory.glimpses.get(name)
+            if glimpse is not None and np.linalg.norm(glimpse[:2, 3] - result.pose[:2, 3]) < SECOND_VIEW_AGREE:
+                self.memory.poses[name] = glimpse  # where a free-handed view saw it, as it is seen now
+            else:
+                self.memory.poses[name] = self._second_view(name, action.args[1], result)
+        else:
+            self.memory.poses[name] = result.pose
         return True, ""
 
     def _schedule(self, attempt: int) -> PerturbationSchedule:
@@ -273,10 +305,12 @@ class RobotSkills(RobotView, CarrySkills):
             return False, (f"pick {name}: grasp failed: the fingers stopped at {grasp.width * 1000:.0f} mm, not about "
                            f"{expected * 1000:.0f} mm ('{name}' at its grasp band)")
         self.memory.held = name
+        self.memory.glimpses.pop(name, None)  # it moves now
         self.memory.T_tool_held = geo.invert(self._tool_pose()) @ T_obj
         self.memory.picked_from[name] = T_obj.copy()
         self.memory.picked_at[name] = action.args[1]
-        checker = MotionChecker(self.robot, self._map(without=name), self.arm.gripper_width(), self._held())
+        checker = MotionChecker(self.robot, self._map(without=name), self.arm.gripper_width(), self._held(),
+                                carry_tilt=self._carry_tilt())
         ok, why = self._move_away(LIFTS, checker, f"pick {name}: lift")
         if ok:  # out the way the fingers came in, when the space behind allows (a shelf compartment)
             self._move_away(PICK_RETREATS, checker, f"pick {name}: retreat")

@@ -22,7 +22,7 @@ from delta_bt.bt.views import (
     tool_camera,
     view_pose,
 )
-from delta_bt.perception.bearings import fuse_bearings, turned_about
+from delta_bt.perception.bearings import bearings_agree, fuse_bearings, turned_about
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.lookfor import LookForResult, look_for
 from delta_bt.perception.own_view import hull_mask, own_split
@@ -62,7 +62,9 @@ GLASS_SPREAD = 0.025
 #: 2003); such a patch stands in the map as a phantom that the wrist camera meets when the gripper
 #: lifts or sets down the object.
 GLASS_NEAR = 0.075
-#: A second view's estimate farther (m) than this from the first is another object, or a wrong one.
+#: Two views' estimates are of one glass when where their bearings cross lies within this (m) of
+#: each (:func:`delta_bt.perception.bearings.bearings_agree`): each may be 2-3 cm off along its own
+#: view (its foot hidden by what the robot holds), another glass is 15 cm or more away.
 SECOND_VIEW_AGREE = 0.05
 
 
@@ -186,15 +188,19 @@ class RobotView:
                 masks.append(hull_mask(vertices, frame.K, frame.left.shape[:2], grow_px=3))
         return np.logical_or.reduce(masks) if masks else None
 
-    def _locate(self, name: str, location: str) -> LookForResult:
+    def _locate(self, name: str, location: str, expect: tuple[np.ndarray, float] | None = None,
+                add: bool = True) -> LookForResult:
         """LookFor ``name`` in the current view, standing at ``location`` (the known support's height
         starts the pose estimate), the pixels of what it holds left out, and for a glass those of
         the other glasses it has located (:meth:`_known_pixels`); the view's points join the map,
-        less the object's own when it was found (its hull stands for it)."""
+        less the object's own when it was found (its hull stands for it). ``expect`` (pose, radius in
+        m): where it should stand, a prompt for the segmenter
+        (:func:`delta_bt.perception.lookfor.look_for`). ``add=False``: the view's points are not
+        added (a second look at the same view)."""
         # a glass placed back looks like any other glass to a detector, so a glass's look leaves out
         # the located glasses; opaque ones differ in colour and size, and the hull of one standing in
         # front would cut into the object looked for
-        known = {other: T for other, T in self.memory.poses.items()
+        known = {other: T for other, T in {**self.memory.glimpses, **self.memory.poses}.items()
                  if other not in (name, self.memory.held) and self.models[name].transparent
                  and self.models[other].transparent}
 
@@ -205,9 +211,21 @@ class RobotView:
             return (np.logical_or.reduce(pixels) if pixels else None), depthless
 
         result = look_for(self.camera, name, self.models[name], self.depth, self.segmenter, self.pose,
-                          support_z=self.env.locations[location].surface_z, own=own)
-        self._add_view(result.others if result.found and result.others is not None else result.cloud)
+                          support_z=self.env.locations[location].surface_z, own=own, expect=expect)
+        if add:
+            self._add_view(result.others if result.found and result.others is not None else result.cloud)
         return result
+
+    def _glimpse(self, location: str) -> None:
+        """Locate in the current view, where nothing is in the gripper, every glass not yet located
+        or glimpsed (:attr:`Memory.glimpses`): a glass that the robot later looks for past what it
+        holds (the pour's container) has its foot hidden there, and is placed 2-3 cm off along the
+        view, while seen with a free hand it is placed to a few millimetres."""
+        for other, model in self.models.items():
+            if model.transparent and other not in self.memory.poses and other not in self.memory.glimpses:
+                seen = self._locate(other, location, add=False)
+                if seen.found:
+                    self.memory.glimpses[other] = seen.pose
 
     def _eye(self) -> np.ndarray:
         """The left camera's position (base frame, m)."""
@@ -234,10 +252,13 @@ class RobotView:
             moved |= ok
             if not ok:
                 continue
-            second = self._locate(name, location)
-            if second.found and np.linalg.norm(second.pose[:2, 3] - T[:2, 3]) < SECOND_VIEW_AGREE:
-                T[:2, 3] = fuse_bearings(np.array([T[:2, 3], second.pose[:2, 3]]),
-                                         np.array([eye[:2], self._eye()[:2]]))
+            # where the first view saw it: another glass in line with it is not taken for it
+            second = self._locate(name, location, expect=(T, SECOND_VIEW_AGREE))
+            if not second.found:
+                continue
+            positions, eyes = np.array([T[:2, 3], second.pose[:2, 3]]), np.array([eye[:2], self._eye()[:2]])
+            if bearings_agree(positions, eyes, SECOND_VIEW_AGREE):
+                T[:2, 3] = fuse_bearings(positions, eyes)
                 break
         if moved and not self._move_to(start, f"back from the second view of {name}")[0]:
             self._view(location)

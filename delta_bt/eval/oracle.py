@@ -18,7 +18,7 @@ class OracleSegmenter(Segmenter):
     def __init__(self, truth) -> None:
         self.camera = truth.camera  # delta_bt.sim.world.SimulationTruth
 
-    def mask(self, frame, depth, target, model, hidden=None):
+    def mask(self, frame, depth, target, model, hidden=None, roi=None):  # truth: no prompt needed
         names = list(self.camera.sim.objects)
         truth = self.camera.last_left
         if truth is None or target not in names:

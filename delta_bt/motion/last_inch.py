@@ -119,6 +119,9 @@ class LastInchPlanner:
             the base (as for a grasp) rather than the approach come from the current end
             effector: a pour then rolls the wrist about that axis beside the container. The
             demonstration is then used as it is around the target, without the alignment.
+        carry_tilt: the most (rad) the held object may tilt from the vertical on the way to the
+            last inch (a container carried with liquid); the last inch itself tilts it as
+            demonstrated.
     """
 
     robot: Robot
@@ -135,11 +138,12 @@ class LastInchPlanner:
     face_base: bool = False
     straight: float = 0.12
     straight_gap: float = 0.03
+    carry_tilt: float | None = None
 
     def __post_init__(self) -> None:
         follow = self.follow_map if self.follow_map is not None else self.cmap
         self.ik = ToolIK(self.robot)
-        self.checker = MotionChecker(self.robot, self.cmap, self.width, self.held)
+        self.checker = MotionChecker(self.robot, self.cmap, self.width, self.held, carry_tilt=self.carry_tilt)
         self._follow_map = follow
         self.tracker = Tracker(self.robot, follow, self.tracking_config)
 
@@ -191,10 +195,11 @@ class LastInchPlanner:
         # The global stage avoids the target too, as a mesh at its estimated pose (a grasp's map
         # has the target's own points removed).
         checker = self.checker if self.target is None else MotionChecker(
-            self.robot, self.cmap, self.width, self.held, target=(self.target, T_base_obj))
+            self.robot, self.cmap, self.width, self.held, target=(self.target, T_base_obj), carry_tilt=self.carry_tilt)
         target = None if self.target is None else (self.target, T_base_obj)
         transit = None if self.transit_held is None else MotionChecker(self.robot, self.cmap, self.width,
-                                                                       self.transit_held, target=target)
+                                                                       self.transit_held, target=target,
+                                                                       carry_tilt=self.carry_tilt)
         clear_now = transit is not None and transit.valid(q_current)
         for T_obj, offset in tries:
             if self.face_base:  # turned to the robot already: used as demonstrated, not aligned

@@ -1,9 +1,10 @@
 """Pre-execution validation: nothing reaches a robot without passing these checks.
 
 Joint position limits; velocity and acceleration limits (finite differences of the samples);
-the start state within ``START_TOLERANCE`` of the robot's current state; and a collision check
-of the time-parameterised trajectory against the collision map, interpolated so that no point of
-the arm moves more than ``resolution`` (m) between checked states.
+the start state within ``START_TOLERANCE`` of the robot's current state; a held container within
+the checker's carry tilt; and a collision check of the time-parameterised trajectory against the
+collision map, interpolated so that no point of the arm moves more than ``resolution`` (m) between
+checked states (the tilt is checked at the same states).
 """
 
 from __future__ import annotations
@@ -27,8 +28,8 @@ ACCELERATION_SLACK = 0.05
 
 @dataclass(frozen=True)
 class Violation:
-    """One reason a trajectory must not run: ``kind`` is position, velocity, acceleration, start or
-    collision; ``index`` the sample (or, for collisions, the trajectory time in s)."""
+    """One reason a trajectory must not run: ``kind`` is position, velocity, acceleration, start, tilt
+    or collision; ``index`` the sample (or, for tilts and collisions, the trajectory time in s)."""
 
     kind: str
     detail: str
@@ -64,6 +65,11 @@ def validate(trajectory: JointTrajectory, checker: MotionChecker, q_current: np.
             i, j = np.unravel_index(int(np.argmax(np.abs(accel))), accel.shape)
             found.append(Violation("acceleration", f"{names[j]} at {abs(accel[i, j]):.2f} rad/s^2 over the "
                                                    f"{acceleration:.2f} rad/s^2 limit", int(i) + 1))
+    tipped = first_tipped(trajectory, checker, resolution)
+    if tipped is not None:
+        time, tilt = tipped
+        found.append(Violation("tilt", f"the held object tilts {np.degrees(tilt):.0f} deg at t = {time:.3f} s (at "
+                                       f"most {np.degrees(checker.carry_tilt):.0f} deg carrying it)", time))
     hit = first_collision(trajectory, checker, resolution)
     if hit is not None:
         time, contact = hit
@@ -84,13 +90,27 @@ def densify(positions: np.ndarray, times: np.ndarray, resolution: float = RESOLU
     return np.vstack(Q), np.concatenate(T)
 
 
-def first_collision(trajectory: JointTrajectory, checker: MotionChecker, resolution: float = RESOLUTION):
-    """(time in s, contact) of the first colliding interpolated state, or None."""
+def first_tipped(trajectory: JointTrajectory, checker: MotionChecker, resolution: float = RESOLUTION):
+    """(time in s, tilt in rad) of the first interpolated state where the held object tilts past the
+    checker's carry tilt, or None (always None without one)."""
+    if checker.carry_tilt is None:
+        return None
     Q, T = densify(trajectory.positions, trajectory.times, resolution)
-    k = checker.first_invalid(Q)
-    if k is None:
-        return None
-    contacts = checker.contacts(Q[k])
-    if not contacts:  # invalid by joint limits only: reported by the position check
-        return None
-    return float(T[k]), contacts[0]
+    for q, time in zip(Q, T):
+        tilt = checker.held_tilt(q)
+        if tilt > checker.carry_tilt:
+            return float(time), tilt
+    return None
+
+
+def first_collision(trajectory: JointTrajectory, checker: MotionChecker, resolution: float = RESOLUTION):
+    """(time in s, contact) of the first colliding interpolated state, or None (states outside the
+    joint limits are reported by the position check)."""
+    Q, T = densify(trajectory.positions, trajectory.times, resolution)
+    for q, time in zip(Q, T):
+        if not checker.robot.within_limits(q):
+            continue
+        contacts = checker.contacts(q)
+        if contacts:
+            return float(time), contacts[0]
+    return None

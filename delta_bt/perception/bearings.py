@@ -36,6 +36,16 @@ def fuse_bearings(positions: np.ndarray, eyes: np.ndarray, along_weight: float =
     return np.linalg.solve(A, b)
 
 
+def bearings_agree(positions: np.ndarray, eyes: np.ndarray, within: float,
+                   along_weight: float = ALONG_WEIGHT) -> bool:
+    """Whether the views' estimates ``positions`` (N, 2; from ``eyes``) are of one object: their
+    fused position (:func:`fuse_bearings`) lies within ``within`` (m) of every one. Each may be a few
+    centimetres off along its own view, so the estimates themselves may lie farther apart than
+    that; another object seen from the second view is far from where the bearings cross."""
+    fused = fuse_bearings(positions, eyes, along_weight)
+    return bool(np.all(np.linalg.norm(np.asarray(positions, float) - fused, axis=1) <= within))
+
+
 def turned_about(T: np.ndarray, centre: np.ndarray, angle: float) -> np.ndarray:
     """The pose ``T`` (4 x 4) turned by ``angle`` (rad) about the vertical axis through ``centre``
     (x, y): a camera so turned about an object keeps it where it was in its image."""

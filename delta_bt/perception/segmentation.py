@@ -37,10 +37,26 @@ class Segmenter(ABC):
 
     @abstractmethod
     def mask(self, frame: StereoFrame, depth: np.ndarray, target: str, model: ObjectModel,
-             hidden: np.ndarray | None = None) -> np.ndarray | None:
+             hidden: np.ndarray | None = None, roi: tuple[int, int, int, int] | None = None) -> np.ndarray | None:
         """Boolean mask (H, W) of ``target`` (mesh ``model``) in ``frame``'s left image, given the
         depth estimated from it, or None when it is not seen. ``hidden`` marks the pixels the robot
-        knows are its own (what it holds): the target may be behind them."""
+        knows are its own (what it holds): the target may be behind them. ``roi`` is a box prompt,
+        (u0, v0, u1, v1) px, where the robot expects the target: only a detection mostly inside it
+        (:func:`in_roi`) is taken."""
+
+
+#: A detection lies inside a region of interest when at least this share of its pixels does.
+ROI_SHARE = 0.5
+
+
+def in_roi(mask: np.ndarray, roi: tuple[int, int, int, int] | None) -> bool:
+    """Whether at least :data:`ROI_SHARE` of ``mask``'s pixels lie in the box ``roi`` (u0, v0, u1,
+    v1; px, the ends excluded); always with no box."""
+    if roi is None:
+        return True
+    u0, v0, u1, v1 = (int(x) for x in roi)
+    inside = int(mask[max(v0, 0):max(v1, 0), max(u0, 0):max(u1, 0)].sum())
+    return inside >= ROI_SHARE * max(int(mask.sum()), 1)
 
 
 def lateral_width(points: np.ndarray, eye: np.ndarray) -> float:
@@ -189,8 +205,8 @@ class ClassicalSegmenter(Segmenter):
             return None
         return self._cost(frame, points[keep], pixels[keep], model, depth.shape, depth)
 
-    def mask(self, frame, depth, target, model, hidden=None):
-        ranked = self.candidates(frame, depth, target, model)
+    def mask(self, frame, depth, target, model, hidden=None, roi=None):
+        ranked = [c for c in self.candidates(frame, depth, target, model) if in_roi(c[1], roi)]
         self.last_reason = ""
         if not ranked or ranked[0][0] > self.max_cost:
             self.last_reason = f"no cluster of the size of '{target}' in view"
@@ -230,9 +246,11 @@ class OpenVocabularySegmenter(Segmenter):
                               "segment-anything), which delta-bt does not install; wrap your models as the "
                               "detect and segment callables instead")
 
-    def mask(self, frame, depth, target, model, hidden=None):
+    def mask(self, frame, depth, target, model, hidden=None, roi=None):
         text = target.replace("_", " ")
-        detections = [(box, score) for box, score in self.detect(frame.left, text) if score >= self.min_score]
+        detections = [(box, score) for box, score in self.detect(frame.left, text) if score >= self.min_score
+                      and (roi is None or (roi[0] <= (box[0] + box[2]) / 2 <= roi[2]
+                                           and roi[1] <= (box[1] + box[3]) / 2 <= roi[3]))]
         if not detections:
             return None
         box, _ = max(detections, key=lambda d: d[1])

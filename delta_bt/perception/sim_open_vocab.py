@@ -34,7 +34,7 @@ from delta_bt.perception.glass_regions import (
     in_front,
     lobes,
 )
-from delta_bt.perception.segmentation import ClassicalSegmenter, Segmenter
+from delta_bt.perception.segmentation import ClassicalSegmenter, Segmenter, in_roi
 
 
 @dataclass(frozen=True)
@@ -179,12 +179,13 @@ class SimOpenVocabSegmenter(Segmenter):
         self.rng = np.random.default_rng(seed)
         self.last_reason = ""
 
-    def mask(self, frame, depth, target, model, hidden=None):
+    def mask(self, frame, depth, target, model, hidden=None, roi=None):
         hidden = np.zeros(depth.shape, bool) if hidden is None else hidden
-        ranked = self._ranked(frame, depth, target, model, hidden)
+        ranked = [c for c in self._ranked(frame, depth, target, model, hidden) if in_roi(c[1], roi)]
         self.last_reason = ""
         if not ranked or ranked[0][0] > self.proposals.max_cost:
-            self.last_reason = f"'{target}' is not detected here (no instance of its size in view)"
+            where = "where it was expected" if roi is not None else "in view"
+            self.last_reason = f"'{target}' is not detected here (no instance of its size {where})"
             return None
         miss = self.errors.miss_transparent if model.transparent else self.errors.miss_opaque
         if self.rng.random() < miss:

@@ -139,6 +139,23 @@ class TestValidation:
         assert kind in kinds
 
 
+def test_a_carried_container_tilted_past_its_carry_tilt_is_rejected(robot, catalogue):
+    q0 = robot.named("retract")
+    T_tool = robot.tool_pose(q0)
+    T_tool_object = geo.invert(T_tool) @ geo.transform(t=T_tool[:3, 3] - [0.0, 0.0, 0.2])  # held upright
+    held = (catalogue["beaker"], T_tool_object)
+    carried = MotionChecker(robot, CollisionMap(()), 0.07, held=held, carry_tilt=np.radians(20.0))
+    free = MotionChecker(robot, CollisionMap(()), 0.07, held=held)
+    q1 = q0 + [0, 0, 0, 0, 0, 0.6, 0]  # the wrist bends: the container tips 34 degrees
+    assert np.degrees(carried.held_tilt(q1)) == pytest.approx(34.4, abs=1.0)
+    assert carried.valid(q0) and not carried.valid(q1) and free.valid(q1)
+    traj = time_parameterize(np.array([q0, q1]), robot.velocity_limits)
+    problems = validate(traj, carried, q0)
+    assert [p.kind for p in problems] == ["tilt"]
+    assert 0.0 < problems[0].index < traj.times[-1]  # where it passes 20 degrees, on the way
+    assert validate(traj, free, q0) == []
+
+
 def test_perturbation_retry_succeeds_where_the_estimated_pose_is_infeasible(robot, ik, tmp_path):
     path = tmp_path / "open_table.yaml"
     path.write_text(OPEN_TABLE)
@@ -236,6 +253,8 @@ def test_held_object_is_carried_by_the_checker(robot, catalogue):
 class _BandChecker:
     """A stand-in checker: the states with joint 1 in a 6 mrad band are invalid, a wall thinner
     than the planner's 0.05 rad edge steps."""
+
+    carry_tilt = None
 
     def __init__(self, robot, band):
         self.robot, self.band, self.checks = robot, band, 0

@@ -3,7 +3,7 @@
 import numpy as np
 
 from delta_bt import geometry as geo
-from delta_bt.perception.bearings import fuse_bearings, turned_about
+from delta_bt.perception.bearings import bearings_agree, fuse_bearings, turned_about
 
 
 def test_two_views_fix_what_each_gets_wrong_along_its_view():
@@ -49,3 +49,16 @@ def test_turning_about_an_object_keeps_it_in_the_same_place_in_the_camera():
     assert np.allclose(turned_about(np.eye(4), obj[:2], 0.7) @ obj, obj)
     moved = np.linalg.norm(turned[:2, 3] - T_cam[:2, 3])
     assert abs(moved - 2 * np.linalg.norm(T_cam[:2, 3] - obj[:2]) * np.sin(np.radians(17.5))) < 1e-9
+
+
+def test_views_agree_where_their_bearings_cross_near_each_estimate():
+    truth = np.array([0.60, 0.0])
+    eyes = np.array([[0.30, 0.0], [0.60 - 0.3 * np.cos(np.radians(35)), 0.3 * np.sin(np.radians(35))]])
+    rays = (truth - eyes) / np.linalg.norm(truth - eyes, axis=1)[:, None]
+    # 28 mm beyond along one view, 27 mm short along the other: 52 mm apart, both of one glass
+    estimates = truth + np.array([0.028, -0.027])[:, None] * rays
+    assert np.linalg.norm(estimates[0] - estimates[1]) > 0.05
+    assert bearings_agree(estimates, eyes, 0.05)
+    # the second view took another glass 15 cm to the side of the first
+    other = np.array([estimates[0], truth + [0.0, 0.15]])
+    assert not bearings_agree(other, eyes, 0.05)

@@ -7,9 +7,9 @@ from delta_bt.eval.bench_motion import look_at
 from delta_bt.motion.ik import ToolIK
 from delta_bt.perception.cloud import depth_to_points
 from delta_bt.perception.depth import LearnedStereo, PerceptionError, make_depth_estimator
-from delta_bt.perception.lookfor import look_for
+from delta_bt.perception.lookfor import expected_box, look_for
 from delta_bt.perception.pose import make_pose_estimator
-from delta_bt.perception.segmentation import ClassicalSegmenter, OpenVocabularySegmenter, make_segmenter
+from delta_bt.perception.segmentation import ClassicalSegmenter, OpenVocabularySegmenter, in_roi, make_segmenter
 from delta_bt.sim.renderer import Render, SensorModel, SimCamera, StereoRenderer, project
 from delta_bt.sim.simulator import KinematicSimulator
 from delta_bt.skills.mesh_db import load_mesh_database
@@ -228,6 +228,13 @@ def test_classical_segmentation_finds_the_object(mug_view):
                       segmenter, make_pose_estimator("default"))
     assert segmenter.mask(frame2, depth2, "cola_bottle", DATABASE["cola_bottle"]) is None
     assert not result.found and result.reason.startswith("ambiguous")
+    # Prompted with where one of them should stand (within 5 cm), the segmenter takes that one.
+    for name in ("cola_bottle", "cola_bottle_2"):
+        T = sim2.object(name).T_world_object
+        box = expected_box(DATABASE["cola_bottle"], T, 0.05, frame2.K, frame2.T_base_left, depth2.shape)
+        mask = segmenter.mask(frame2, depth2, "cola_bottle", DATABASE["cola_bottle"], roi=box)
+        truth = oracle_mask(sim2, camera2, name)
+        assert mask is not None and (mask & truth).sum() / (mask | truth).sum() > 0.5, name
 
 
 def test_open_vocabulary_adapter(mug_view):
@@ -241,6 +248,7 @@ def test_open_vocabulary_adapter(mug_view):
 
     segmenter = OpenVocabularySegmenter(detect, lambda rgb, box: oracle if box[0] == 100 else ~oracle)
     assert (segmenter.mask(frame, frame.depth, "red_cup", mug.model) == oracle).all() and calls == ["red cup"]
+    assert segmenter.mask(frame, frame.depth, "red_cup", mug.model, roi=(0, 0, 90, 90)) is None  # none there
     with pytest.raises(PerceptionError, match="needs the detector and SAM weights"):
         OpenVocabularySegmenter.from_weights(None, None)
 
@@ -262,3 +270,23 @@ def test_bench_perception_json(capsys):
         result["pose"]["default"])
     raw, learned = result["depth"]["raw"], result["depth"]["sim_learned_stereo"]
     assert raw["transparent_err_mm_median"] > 5 * learned["transparent_err_mm_median"]
+
+
+def test_a_detection_lies_in_a_region_of_interest_when_most_of_it_does():
+    mask = np.zeros((20, 20), bool)
+    mask[5:10, 5:8] = True  # 15 px: columns 5-7, rows 5-9
+    assert in_roi(mask, None)
+    assert in_roi(mask, (5, 5, 7, 10))  # 10 of 15 px
+    assert not in_roi(mask, (7, 5, 20, 20))  # 5 of 15 px
+
+
+def test_the_expected_box_covers_the_object_moved_by_the_radius():
+    sim, camera, frame, target = view_of("chemical_lab", "cylinder")
+    model, T = target.model, target.T_world_object
+    seen = oracle_mask(sim, camera, "cylinder")
+    rows, cols = np.nonzero(seen)
+    u0, v0, u1, v1 = expected_box(model, T, 0.0, frame.K, frame.T_base_left, seen.shape)
+    assert u0 <= cols.min() and cols.max() < u1 and v0 <= rows.min() and rows.max() < v1
+    assert u1 - u0 < np.ptp(cols) + 6 and v1 - v0 < np.ptp(rows) + 6  # and hardly more
+    wide = expected_box(model, T, 0.05, frame.K, frame.T_base_left, seen.shape)
+    assert wide[0] < u0 and wide[2] > u1  # 5 cm either way across the view: wider on both sides

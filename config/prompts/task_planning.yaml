@@ -18,12 +18,17 @@ context: |-
 task: |-
   Task: {instruction}
 
-  Write the plan that fulfils the task, in order, one action per line, numbered, with no other
-  text, in exactly this format:
+  Write the plan that fulfils the task, in order, one action per line, numbered, then the goal
+  that the plan achieves (what the task asks for, as conditions that hold when it is done), one
+  condition per line, with no other text, in exactly this format:
   Plan:
   1. Pick(object_name)
   2. Place(object_name, location_name)
-  Use only the primitive actions above and only the object and location names listed.
+  Goal:
+  (at object_name location_name)
+  Use only the primitive actions above and only the object and location names listed. The goal
+  conditions are:
+  {goals}
 feedback: |-
   Your previous plan could not be executed:
   {errors}
@@ -31,4 +36,4 @@ feedback: |-
   The invalid plan was:
   {plan}
 
-  Write a corrected plan in the same format.
+  Write a corrected plan, and its goal, in the same format.

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from delta_bt import config
 from delta_bt.planning.backends.base import PlanningContext
+from delta_bt.planning.translator import GOAL_PREDICATES
 
 PROMPTS = config.CONFIG_ROOT / "prompts"
 
@@ -24,6 +25,20 @@ class TaskPrompt:
 def load_task_prompt(path: str | Path | None = None) -> TaskPrompt:
     """Read the task-planning prompt templates."""
     return config.load(TaskPrompt, Path(path) if path is not None else PROMPTS / "task_planning.yaml")
+
+
+#: What each goal predicate means, for the prompt (the domain's comments, in words).
+GOAL_MEANINGS = {"at": "the object stands at the location", "holding": "the gripper holds the object",
+                 "handempty": "the gripper holds nothing", "poured": "the first object has been poured into the second",
+                 "in-front-of": "the first object stands directly in front of the second",
+                 "between": "the first object stands between the second and the third"}
+
+
+def goal_conditions(domain) -> str:
+    """The goal predicates a reply's ``Goal:`` block may use, one per line with their parameters."""
+    words = {"item": "object_name", "location": "location_name"}
+    return "\n".join(f"- ({p}{''.join(' ' + words.get(t, t) for t in domain.predicates[p])}): {GOAL_MEANINGS[p]}"
+                     for p in GOAL_PREDICATES if p in domain.predicates)
 
 
 def render(prompt: TaskPrompt, context: PlanningContext, feedback: list[str], last_plan: str) -> list[dict]:
@@ -44,7 +59,7 @@ def render(prompt: TaskPrompt, context: PlanningContext, feedback: list[str], la
         for name, o in context.scene.objects.items() if name in context.problem.items)
     user = prompt.context.format(robot_state=robot_state, actions=actions,
                                  locations=", ".join(context.problem.locations), fixtures=fixtures, objects=objects)
-    user += "\n\n" + prompt.task.format(instruction=context.instruction)
+    user += "\n\n" + prompt.task.format(instruction=context.instruction, goals=goal_conditions(context.domain))
     if feedback:
         errors = "\n".join(f"- {e}" for e in feedback)
         user += "\n\n" + prompt.feedback.format(errors=errors, plan=last_plan or "(none)")

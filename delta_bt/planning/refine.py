@@ -16,14 +16,21 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext
 from delta_bt.planning.domain import Atom, Domain, atom_text, load_domain
 from delta_bt.planning.problem import Problem, problem_from_scene
 from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step, simulate
-from delta_bt.planning.translator import ReplyFormatError, TranslationError, parse_reply, translate
+from delta_bt.planning.translator import (
+    ReplyFormatError,
+    TranslationError,
+    parse_goal,
+    parse_reply,
+    translate,
+    translate_goal,
+)
 from delta_bt.types import GroundAction
 from delta_bt.world.robot_state import RobotState
 from delta_bt.world.scene import Scene
@@ -151,6 +158,8 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
             break
         try:
             steps, resolved = translate(context.domain, context.problem, list(proposal.steps))
+            if proposal.raw_goal is not None:  # the goal as the reply wrote it: checked like its plan
+                proposal = replace(proposal, goal=translate_goal(context.domain, context.problem, proposal.raw_goal))
         except TranslationError as exc:
             feedback = exc.messages
             rounds.append(Iteration(number, proposal.text, tuple(feedback), time.perf_counter() - started))
@@ -204,7 +213,7 @@ def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBacke
         problem = Problem(problem.name, problem.items, problem.locations, frozenset(init), problem.goal)
     context = PlanningContext(instruction, scene, problem, domain, state, images)
     try:
-        return plan_with_refinement(context, backend, **loop)
+        outcome = plan_with_refinement(context, backend, **loop)
     except RefinementError as exc:
         if init is None or not loop.get("search", True):
             raise
@@ -212,6 +221,24 @@ def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBacke
         if resumed is None:
             raise
         return resumed
+    if init is not None and loop.get("search", True) and outcome.goal:
+        return _rest(context, outcome, loop.get("max_nodes")) or outcome
+    return outcome
+
+
+def _rest(context: PlanningContext, outcome: PlanOutcome, max_nodes: int | None) -> PlanOutcome | None:
+    """Mid-task, what is left of the skeleton: the grounded plan of its shortest tail that still
+    meets the goal from the believed state (a replan after a pour must not pour again, nor one
+    after a place pick up again what stands where it should), or None when only the whole does."""
+    grounded = GroundedSearch(context.domain, context.problem.objects,
+                              **({"max_nodes": max_nodes} if max_nodes else {}))
+    skeleton = outcome.skeleton
+    for k in range(len(skeleton), 0, -1):
+        result = grounded.search(list(skeleton[k:]), context.problem.init)
+        if result.ok and not unmet_goal(outcome.goal, result.final_state):
+            return PlanOutcome(result.plan, result.steps, skeleton[k:], outcome.goal, outcome.iterations, result,
+                               outcome.resolved_names)
+    return None
 
 
 def _resume(context: PlanningContext, error: RefinementError, max_nodes: int | None) -> PlanOutcome | None:
@@ -223,13 +250,15 @@ def _resume(context: PlanningContext, error: RefinementError, max_nodes: int | N
         return None
     try:
         steps, resolved = translate(context.domain, context.problem, parse_reply(last))
+        raw_goal = parse_goal(last)
+        stated = None if raw_goal is None else translate_goal(context.domain, context.problem, raw_goal)
     except (TranslationError, PlanningError):
         return None
     grounded = GroundedSearch(context.domain, context.problem.objects,
                               **({"max_nodes": max_nodes} if max_nodes else {}))
     for k in range(1, len(steps)):
         result = grounded.search(steps[k:], context.problem.init)
-        if result.ok:
-            goal = skeleton_goal(context.domain, result.steps, result.final_state)
+        if result.ok and not (stated and unmet_goal(stated, result.final_state)):
+            goal = stated or skeleton_goal(context.domain, result.steps, result.final_state)
             return PlanOutcome(result.plan, result.steps, tuple(steps[k:]), goal, error.iterations, result, resolved)
     return None

@@ -5,6 +5,10 @@ Checks, per action: that it is a defined primitive, that it has the right number
 and that every argument names an object or location of the problem of the right type. Item
 names a planner paraphrases (``cola_on_the_shelf``) are resolved to the problem's objects by
 token similarity when one object matches clearly best.
+
+A reply may end with the goal its plan achieves (``Goal:``, one PDDL atom per line):
+:func:`parse_goal` reads it and :func:`translate_goal` checks it against the domain's goal
+predicates (:data:`GOAL_PREDICATES`) and the problem's objects, with messages in the same style.
 """
 
 from __future__ import annotations
@@ -18,6 +22,10 @@ from delta_bt.planning.mesh_select import best_match, tokens
 from delta_bt.planning.problem import Problem
 from delta_bt.planning.search import Step
 
+_GOAL_LINE = re.compile(r"^\s*(?:[-*]\s*)?\(\s*([a-z][a-z_-]*)((?:\s+[A-Za-z0-9][A-Za-z0-9_-]*)*)\s*\)\s*$")
+#: What an instruction may ask for: the world's state after the task. The domain's other
+#: predicates are the robot's own bookkeeping (the camera's view, saved poses, maps) or fixed.
+GOAL_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between")
 _ACTION_LINE = re.compile(r"^\s*(?:(?:\d+)\s*[.):]\s*|[-*]\s*)?([A-Za-z][A-Za-z_-]*)\s*\(([^()]*)\)\s*[.;,]?\s*$")
 
 
@@ -55,8 +63,9 @@ def parse_reply(text: str) -> list[RawStep]:
     """
     lines = text.splitlines()
     start = next((i + 1 for i, line in enumerate(lines) if line.strip().lower().rstrip(":") == "plan"), 0)
+    end = _goal_line(lines)
     steps = []
-    for number, line in enumerate(lines[start:], start=start + 1):
+    for number, line in enumerate(lines[start:end], start=start + 1):
         stripped = line.strip()
         if not stripped or stripped.startswith("```"):
             continue
@@ -69,6 +78,83 @@ def parse_reply(text: str) -> list[RawStep]:
     if not steps:
         raise ReplyFormatError("the reply contains no actions; expected one action per line, e.g. 1. Pick(cola)")
     return steps
+
+
+def _goal_line(lines: list[str]) -> int:
+    """The index of a reply's ``Goal:`` line (its plan ends there), or the number of lines."""
+    return next((i for i, line in enumerate(lines) if line.strip().lower().rstrip(":") == "goal"), len(lines))
+
+
+@dataclass(frozen=True)
+class RawAtom:
+    """One goal condition as a planner wrote it: ``(predicate args...)``, and where (line)."""
+
+    predicate: str
+    args: tuple[str, ...]
+    line: int = 0
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.predicate, *self.args)) + ")"
+
+
+def parse_goal(text: str) -> tuple[RawAtom, ...] | None:
+    """Strictly parse the ``Goal:`` block of a planner reply: after that line, one PDDL atom per
+    line, ``(predicate arg ...)``, optionally bulleted; code fences and blank lines are ignored.
+    None when the reply has no ``Goal:`` line.
+
+    Raises:
+        ReplyFormatError: naming the first line that is not an atom, or an empty block.
+    """
+    lines = text.splitlines()
+    start = _goal_line(lines)
+    if start == len(lines):
+        return None
+    atoms = []
+    for number, line in enumerate(lines[start + 1:], start=start + 2):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("```"):
+            continue
+        match = _GOAL_LINE.match(stripped)
+        if match is None:
+            raise ReplyFormatError(f"reply line {number}: '{stripped[:80]}' is not a goal condition; expected one "
+                                   "per line written (predicate argument ...), e.g. (at beaker coaster)")
+        atoms.append(RawAtom(match.group(1), tuple(match.group(2).split()), number))
+    if not atoms:
+        raise ReplyFormatError("the reply's Goal: block is empty; expected one condition per line, "
+                               "e.g. (at beaker coaster)")
+    return tuple(atoms)
+
+
+def translate_goal(domain: Domain, problem: Problem, goal: tuple[RawAtom, ...]) -> frozenset[tuple[str, ...]]:
+    """The goal atoms of ``goal``: each a goal predicate of the domain with its arity, over the
+    problem's objects of the right types (exact names: a goal is not paraphrased).
+
+    Raises:
+        TranslationError: with ``Failed to create goal (...): {error}.`` for each bad atom.
+    """
+    known = ", ".join(f"({p}{''.join(' ?' + t for t in domain.predicates[p])})"
+                      for p in GOAL_PREDICATES if p in domain.predicates)
+    by_type = {"item": list(problem.items), "location": list(problem.locations)}
+    errors, atoms = [], set()
+    for raw in goal:
+        types = domain.predicates.get(raw.predicate) if raw.predicate in GOAL_PREDICATES else None
+        if types is None:
+            errors.append(f"Failed to create goal {raw}: '{raw.predicate}' is not a goal condition; a goal may "
+                          f"use {known}.")
+            continue
+        if len(raw.args) != len(types):
+            errors.append(f"Failed to create goal {raw}: '{raw.predicate}' takes {len(types)} argument(s), "
+                          f"got {len(raw.args)}.")
+            continue
+        wrong = [f"'{value}' is not {_a(kind)} of the scene (known: {', '.join(by_type.get(kind, [])) or 'none'})"
+                 for value, kind in zip(raw.args, types) if value not in by_type.get(kind, [])]
+        if wrong:
+            errors.append(f"Failed to create goal {raw}: {'; '.join(wrong)}.")
+            continue
+        atoms.add((raw.predicate, *raw.args))
+    if errors:
+        raise TranslationError(errors)
+    return frozenset(atoms)
 
 
 def translate(domain: Domain, problem: Problem, skeleton: list[RawStep]) -> tuple[list[Step], dict[str, str]]:

@@ -187,12 +187,13 @@ def test_openai_backend_round_trip_with_refinement(domain, shelf, tmp_path, monk
     image = tmp_path / "view.png"
     image.write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 16)
     record = tmp_path / "record.jsonl"
-    replies = ["Plan:\n1. Pick(beaker, shelf)\n2. Place(beaker, coaster)",
-               "Plan:\n1. Pick(beaker)\n2. Place(beaker, coaster)"]
+    replies = ["Plan:\n1. Pick(beaker, shelf)\n2. Place(beaker, coaster)\nGoal:\n(at beaker coaster)",
+               "Plan:\n1. Pick(beaker)\n2. Place(beaker, coaster)\nGoal:\n(at beaker coaster)"]
     with FakeChat(replies) as chat, caplog.at_level(logging.DEBUG):
         outcome = plan_instruction("Place the beaker from the shelf onto the coaster.", shelf,
                                    _backend(chat.url, str(record)), domain=domain, images=[image])
     assert len(outcome.iterations) == 2 and outcome.plan[-1].name == "place"
+    assert outcome.goal == {("at", "beaker", "coaster")}  # the reply's own goal
     first, second = chat.requests
     assert first["path"] == "/v1/chat/completions" and first["body"]["model"] == "test-vlm"
     assert first["headers"]["Authorization"] == f"Bearer {SECRET}"
@@ -222,11 +223,31 @@ def test_openai_errors_never_show_the_key(domain, shelf, monkeypatch):
 
 def test_openai_reply_that_is_not_a_plan_is_fed_back(domain, shelf, monkeypatch):
     monkeypatch.setenv("DELTA_BT_TEST_KEY", SECRET)
-    replies = ["I think you should pick up the beaker.", "1. Pick(beaker)\n2. Place(beaker, coaster)"]
+    replies = ["I think you should pick up the beaker.",
+               "1. Pick(beaker)\n2. Place(beaker, coaster)\nGoal:\n(at beaker coaster)"]
     with FakeChat(replies) as chat:
         outcome = plan_instruction("x", shelf, _backend(chat.url), domain=domain)
     assert "is not an action" in outcome.iterations[0].errors[0]
     assert "is not an action" in chat.requests[1]["body"]["messages"][1]["content"]
+
+
+def test_openai_goal_block_is_asked_for_and_checked_like_the_plan(domain, shelf, monkeypatch):
+    monkeypatch.setenv("DELTA_BT_TEST_KEY", SECRET)
+    plan = "Plan:\n1. Pick(beaker)\n2. Place(beaker, coaster)\n"
+    replies = [plan,  # no goal
+               plan + "Goal:\n(on beaker coaster)",  # not a goal predicate
+               plan + "Goal:\n(at beaker shelf)",  # a goal this plan does not reach
+               plan + "Goal:\n(at beaker coaster)\n(handempty)"]
+    with FakeChat(replies) as chat:
+        outcome = plan_instruction("Put the beaker on the coaster.", shelf, _backend(chat.url), domain=domain)
+    errors = [r.errors[0] for r in outcome.iterations[:3]]
+    assert "the reply has no Goal: block" in errors[0]
+    assert errors[1].startswith("Failed to create goal (on beaker coaster): 'on' is not a goal condition; a goal "
+                                "may use (at ?item ?location)")
+    assert errors[2].startswith("Goal error: the plan leaves the goal unmet: (at beaker shelf).")
+    assert outcome.goal == {("at", "beaker", "coaster"), ("handempty",)}
+    prompt = chat.requests[0]["body"]["messages"][1]["content"]
+    assert "Goal:\n(at object_name location_name)" in prompt and "- (poured object_name object_name)" in prompt
 
 
 @pytest.mark.parametrize("instruction, message", [

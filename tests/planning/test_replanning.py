@@ -2,8 +2,10 @@
 
 from helpers import SCENES
 
+from delta_bt.planning.domain import load_domain
 from delta_bt.planning.problem import problem_from_scene
 from delta_bt.planning.refine import plan_instruction
+from delta_bt.planning.search import simulate
 from delta_bt.world.scene import load_scene
 
 
@@ -39,3 +41,16 @@ def test_the_instruction_means_the_bottles_that_stood_there_when_it_was_given():
     plan = [str(a) for a in plan_instruction(scene.instruction(), scene, init=init).plan]
     assert not any(a.startswith("(pick") and "staging_area)" in a for a in plan)
     assert any(a.startswith("(lookfor") for a in plan)
+
+
+def test_a_replan_after_a_pour_does_not_pour_again():
+    scene = load_scene(SCENES / "chemical_lab.yaml", 3)
+    first = plan_instruction(scene.instruction(), scene)
+    poured = next(i for i, a in enumerate(first.plan) if a.name == "pour")
+    # the believed state after the first pour: the beaker still in the gripper, its liquid poured
+    _, init, _ = simulate(load_domain(), first.steps[:poured + 1], problem_from_scene(scene).init)
+    plan = [str(a) for a in plan_instruction(scene.instruction(), scene, init=init).plan]
+    source = first.plan[poured].args[0]
+    assert not any(a.startswith(f"(pour {source}") for a in plan)  # done already
+    assert plan[-1].startswith("(placeback") and sum(a.startswith("(pour") for a in plan) == 1
+    assert any(a.startswith(f"(placeback {source}") for a in plan)  # what it holds is put back first

@@ -7,13 +7,14 @@ from helpers import SCENES
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends import make_backend
 from delta_bt.planning.backends.base import PlanningContext
+from delta_bt.planning.backends.rules import RulesBackend
 from delta_bt.planning.backends.simulated_vlm import ErrorModel, SimulatedVLMBackend
 from delta_bt.planning.problem import problem_from_scene
 from delta_bt.planning.refine import RefinementError, plan_instruction
 from delta_bt.planning.translator import TranslationError, translate
 from delta_bt.world.scene import load_scene
 
-NONE = ErrorModel(omit=0, ignore_view=0, single_arm=0, swap=0, bad_name=0, bad_arity=0, fix=1, drift=0)
+NONE = ErrorModel(omit=0, ignore_view=0, single_arm=0, swap=0, bad_name=0, bad_arity=0, goal_omit=0, fix=1, drift=0)
 
 
 @pytest.fixture(scope="module", params=["tight_shelf", "chemical_lab", "grocery_stocking"])
@@ -32,6 +33,19 @@ def test_without_errors_it_writes_the_plan_of_the_rules_planner_and_the_search(t
     outcome = plan_instruction(context.instruction, scene, SimulatedVLMBackend(0, NONE), domain=domain,
                                search=False, max_iterations=1)
     assert outcome.plan == reference.plan and len(outcome.iterations) == 1
+    assert outcome.goal == reference.goal  # its Goal: block states the instruction's goal
+
+
+def test_a_partial_goal_leaves_one_condition_out_of_the_goal_block(task):
+    _, context = task
+    goal = RulesBackend().propose(context, []).goal
+    partial = ErrorModel(omit=0, ignore_view=0, single_arm=0, swap=0, bad_name=0, bad_arity=0, goal_omit=1)
+    backend = SimulatedVLMBackend(0, partial)
+    written = {(a.predicate, *a.args) for a in backend.propose(context, []).raw_goal}
+    if len(goal) > 1:
+        assert written < goal and len(written) == len(goal) - 1 and backend.injected[-1].startswith("partial goal")
+    else:  # a goal of one condition is written whole
+        assert written == goal and not backend.injected
 
 
 def test_the_same_seed_gives_the_same_replies(task):

@@ -3,7 +3,15 @@ from helpers import SCENES
 
 from delta_bt.planning.problem import problem_from_scene
 from delta_bt.planning.search import Step
-from delta_bt.planning.translator import RawStep, ReplyFormatError, TranslationError, parse_reply, translate
+from delta_bt.planning.translator import (
+    RawStep,
+    ReplyFormatError,
+    TranslationError,
+    parse_goal,
+    parse_reply,
+    translate,
+    translate_goal,
+)
 from delta_bt.world.scene import load_scene
 
 
@@ -59,3 +67,27 @@ def test_translation_errors_use_the_papers_form(domain, problem):
                            "item; 'cola_bottle' is an item, but parameter l must be a location.")
     # "bottle" matches two objects equally: ambiguous, so it is not guessed.
     assert messages[4].startswith("Failed to create Pick instance: unknown item 'bottle'")
+
+
+def test_a_goal_block_ends_the_plan_and_is_parsed_strictly():
+    reply = "Plan:\n1. Pick(beaker)\n2. Place(beaker, coaster)\n\nGoal:\n```\n(at beaker coaster)\n- (handempty)\n```\n"
+    assert [str(s) for s in parse_reply(reply)] == ["Pick(beaker)", "Place(beaker, coaster)"]
+    assert [(str(a), a.line) for a in parse_goal(reply)] == [("(at beaker coaster)", 7), ("(handempty)", 8)]
+    assert parse_goal("Plan:\n1. Pick(beaker)") is None  # no block: nothing stated
+    with pytest.raises(ReplyFormatError, match=r"reply line 3: 'the beaker is on the coaster' is not a goal"):
+        parse_goal("1. Pick(beaker)\nGoal:\nthe beaker is on the coaster")
+    with pytest.raises(ReplyFormatError, match="Goal: block is empty"):
+        parse_goal("1. Pick(beaker)\nGoal:\n")
+
+
+def test_goal_translation_checks_predicates_arity_and_names(domain, problem):
+    goal = parse_goal("Goal:\n(at beaker coaster)\n(poured beaker beaker)")
+    assert translate_goal(domain, problem, goal) == {("at", "beaker", "coaster"), ("poured", "beaker", "beaker")}
+    bad = parse_goal("Goal:\n(facing coaster)\n(at beaker)\n(at beaker kitchen)\n(holding coaster)")
+    with pytest.raises(TranslationError) as err:
+        translate_goal(domain, problem, bad)
+    first, arity, place, kind = err.value.messages
+    assert first.startswith("Failed to create goal (facing coaster): 'facing' is not a goal condition")
+    assert arity == "Failed to create goal (at beaker): 'at' takes 2 argument(s), got 1."
+    assert place.startswith("Failed to create goal (at beaker kitchen): 'kitchen' is not a location of the scene")
+    assert kind.startswith("Failed to create goal (holding coaster): 'coaster' is not an item of the scene")

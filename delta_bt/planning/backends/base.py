@@ -8,7 +8,7 @@ from pathlib import Path
 
 from delta_bt.planning.domain import Atom, Domain
 from delta_bt.planning.problem import Problem
-from delta_bt.planning.translator import RawStep
+from delta_bt.planning.translator import RawAtom, RawStep
 from delta_bt.world.robot_state import RobotState
 from delta_bt.world.scene import Scene
 
@@ -29,11 +29,13 @@ class PlanningContext:
 @dataclass(frozen=True)
 class Proposal:
     """A backend's skeleton plan: its raw text, the parsed actions and (when the backend knows
-    the task) the goal atoms it aims at."""
+    the task) the goal atoms it aims at; or the goal as its reply wrote it (``raw_goal``, the
+    reply's ``Goal:`` block), which the refinement loop checks like the plan."""
 
     text: str
     steps: tuple[RawStep, ...]
     goal: frozenset[Atom] = frozenset()
+    raw_goal: tuple[RawAtom, ...] | None = None
 
 
 class PlannerBackend(ABC):

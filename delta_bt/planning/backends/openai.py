@@ -3,8 +3,9 @@
 The base URL, model and the *name* of the environment variable holding the API key come from
 ``config/planners.yaml`` (section ``openai``), overridable by ``DELTA_BT_OPENAI_BASE_URL`` and
 ``DELTA_BT_OPENAI_MODEL``. The key itself is read from the environment at request time and is
-never logged, recorded or put in an error message. The reply is data: it is parsed strictly by
-:func:`delta_bt.planning.translator.parse_reply`, never evaluated.
+never logged, recorded or put in an error message. The reply is data: its plan and its ``Goal:``
+block (the goal the plan achieves, which the refinement loop checks like the plan) are parsed
+strictly by :func:`delta_bt.planning.translator.parse_reply` and ``parse_goal``, never evaluated.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from delta_bt import config
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext, Proposal
 from delta_bt.planning.prompts import load_task_prompt, render
-from delta_bt.planning.translator import parse_reply
+from delta_bt.planning.translator import ReplyFormatError, parse_goal, parse_reply
 
 
 @dataclass(frozen=True)
@@ -108,4 +109,8 @@ class OpenAIBackend(PlannerBackend):
         if self.settings.record:
             with open(self.settings.record, "a", encoding="utf-8") as log:
                 log.write(json.dumps({"instruction": context.instruction, "reply": text}) + "\n")
-        return Proposal(text, tuple(parse_reply(text)))
+        steps, goal = tuple(parse_reply(text)), parse_goal(text)
+        if goal is None:
+            raise ReplyFormatError("the reply has no Goal: block; after the plan, write the line Goal: and then the "
+                                   "conditions the plan achieves, one per line, e.g. (at beaker coaster)")
+        return Proposal(text, steps, raw_goal=goal)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from delta_bt.errors import ConfigError, PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext, Proposal
-from delta_bt.planning.translator import parse_reply
+from delta_bt.planning.translator import parse_goal, parse_reply
 
 
 class ReplayBackend(PlannerBackend):
@@ -37,9 +37,10 @@ class ReplayBackend(PlannerBackend):
         self._next = 0
 
     def propose(self, context: PlanningContext, feedback: list[str]) -> Proposal:
-        """The next recorded reply, parsed like a live one."""
+        """The next recorded reply, parsed like a live one (its ``Goal:`` block, where it has one,
+        checked by the refinement loop)."""
         if self._next >= len(self.replies):
             raise PlanningError(f"{self.path}: all {len(self.replies)} recorded replies are used up")
         text = self.replies[self._next]
         self._next += 1
-        return Proposal(text, tuple(parse_reply(text)))
+        return Proposal(text, tuple(parse_reply(text)), raw_goal=parse_goal(text))

@@ -12,7 +12,10 @@ kind per failure the paper describes (Sec. III-B and the ablations (3)-(4)):
 * ignored single-arm constraint: it picks the next object before putting the held one down;
 * wrong order: two neighbouring actions swapped;
 * invalid names or arity: a verb that is no primitive (``Grab`` for ``Pick``), an argument left
-  out or one too many.
+  out or one too many;
+* a partial goal: its reply ends with the goal its plan achieves (``Goal:``, the rules parser's
+  goal of the instruction), and with probability ``goal_omit`` one of a goal's several conditions
+  is left out of that block (a plan that misses it then passes the goal check).
 
 On feedback (a translation error or an unmet precondition, as the refinement loop words them)
 it finds the action the message names and, with probability ``fix``, repairs the difference from
@@ -35,8 +38,9 @@ import numpy as np
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext, Proposal
 from delta_bt.planning.backends.rules import RulesBackend
+from delta_bt.planning.domain import atom_text
 from delta_bt.planning.search import GroundedSearch
-from delta_bt.planning.translator import RawStep, TranslationError, parse_reply, translate
+from delta_bt.planning.translator import RawStep, TranslationError, parse_goal, parse_reply, translate
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,8 @@ class ErrorModel:
         swap: an action is swapped with the next one.
         bad_name: an action is written with a verb that is no primitive.
         bad_arity: an action is written with one argument too few or too many.
+        goal_omit: one condition of a goal of several is left out of the reply's goal (drawn once,
+            after the first draft's other errors).
         fix: on feedback, the named error is repaired (else a wrong edit is made next to it).
         drift: each revision also introduces one new error.
     """
@@ -60,6 +66,7 @@ class ErrorModel:
     swap: float = 0.05
     bad_name: float = 0.04
     bad_arity: float = 0.03
+    goal_omit: float = 0.1
     fix: float = 0.7
     drift: float = 0.2
 
@@ -96,6 +103,7 @@ class SimulatedVLMBackend(PlannerBackend):
         self._rules = RulesBackend()
         self._intent: tuple[RawStep, ...] = ()
         self._current: list[RawStep] = []
+        self._goal: tuple[tuple[str, ...], ...] = ()  # the goal it writes
         self.injected: list[str] = []  # every error kind written so far, in order
 
     def propose(self, context: PlanningContext, feedback: list[str]) -> Proposal:
@@ -103,10 +111,21 @@ class SimulatedVLMBackend(PlannerBackend):
         if not feedback or not self._current:
             self._intent = self.intended_plan(context)
             self._current = self._draft(list(self._intent))
+            self._goal = self._draft_goal(sorted(self._rules.propose(context, []).goal))
         else:
             self._current = self._revise(self._current, feedback)
         text = "Plan:\n" + "\n".join(f"{i}. {s}" for i, s in enumerate(self._current, start=1))
-        return Proposal(text, tuple(parse_reply(text)))
+        if self._goal:
+            text += "\nGoal:\n" + "\n".join(atom_text(a) for a in self._goal)
+        return Proposal(text, tuple(parse_reply(text)), raw_goal=parse_goal(text))
+
+    def _draft_goal(self, goal: list[tuple[str, ...]]) -> tuple[tuple[str, ...], ...]:
+        """The goal as it writes it: one of several conditions left out with ``goal_omit``."""
+        if len(goal) > 1 and self._chance(self.errors.goal_omit):
+            left = int(self.rng.integers(len(goal)))
+            self.injected.append(f"partial goal: no {atom_text(goal[left])}")
+            goal = goal[:left] + goal[left + 1:]
+        return tuple(goal)
 
     def intended_plan(self, context: PlanningContext) -> tuple[RawStep, ...]:
         """The correct plan the simulated VLM means to write, in the paper's notation."""

@@ -65,12 +65,13 @@ def validate(trajectory: JointTrajectory, checker: MotionChecker, q_current: np.
             i, j = np.unravel_index(int(np.argmax(np.abs(accel))), accel.shape)
             found.append(Violation("acceleration", f"{names[j]} at {abs(accel[i, j]):.2f} rad/s^2 over the "
                                                    f"{acceleration:.2f} rad/s^2 limit", int(i) + 1))
-    tipped = first_tipped(trajectory, checker, resolution)
+    states = densify(trajectory.positions, trajectory.times, resolution)
+    tipped = first_tipped(states, checker)
     if tipped is not None:
         time, tilt = tipped
         found.append(Violation("tilt", f"the held object tilts {np.degrees(tilt):.0f} deg at t = {time:.3f} s (at "
                                        f"most {np.degrees(checker.carry_tilt):.0f} deg carrying it)", time))
-    hit = first_collision(trajectory, checker, resolution)
+    hit = first_collision(states, checker)
     if hit is not None:
         time, contact = hit
         found.append(Violation("collision", f"'{contact.body_a}' hits '{contact.body_b}' at t = {time:.3f} s", time))
@@ -90,24 +91,24 @@ def densify(positions: np.ndarray, times: np.ndarray, resolution: float = RESOLU
     return np.vstack(Q), np.concatenate(T)
 
 
-def first_tipped(trajectory: JointTrajectory, checker: MotionChecker, resolution: float = RESOLUTION):
-    """(time in s, tilt in rad) of the first interpolated state where the held object tilts past the
-    checker's carry tilt, or None (always None without one)."""
+def first_tipped(states: tuple[np.ndarray, np.ndarray], checker: MotionChecker):
+    """(time in s, tilt in rad) of the first of the interpolated ``states`` (configurations, times:
+    :func:`densify`) where the held object tilts past the checker's carry tilt, or None (always
+    None without one)."""
     if checker.carry_tilt is None:
         return None
-    Q, T = densify(trajectory.positions, trajectory.times, resolution)
-    for q, time in zip(Q, T):
+    for q, time in zip(*states):
         tilt = checker.held_tilt(q)
         if tilt > checker.carry_tilt:
             return float(time), tilt
     return None
 
 
-def first_collision(trajectory: JointTrajectory, checker: MotionChecker, resolution: float = RESOLUTION):
-    """(time in s, contact) of the first colliding interpolated state, or None (states outside the
-    joint limits are reported by the position check)."""
-    Q, T = densify(trajectory.positions, trajectory.times, resolution)
-    for q, time in zip(Q, T):
+def first_collision(states: tuple[np.ndarray, np.ndarray], checker: MotionChecker):
+    """(time in s, contact) of the first colliding one of the interpolated ``states`` (configurations,
+    times: :func:`densify`), or None (states outside the joint limits are reported by the position
+    check)."""
+    for q, time in zip(*states):
         if not checker.robot.within_limits(q):
             continue
         contacts = checker.contacts(q)

@@ -230,14 +230,24 @@ def _rest(context: PlanningContext, outcome: PlanOutcome, max_nodes: int | None)
     """Mid-task, what is left of the skeleton: the grounded plan of its shortest tail that still
     meets the goal from the believed state (a replan after a pour must not pour again, nor one
     after a place pick up again what stands where it should), or None when only the whole does."""
+    skeleton = outcome.skeleton
+    found = _tail(context, skeleton, outcome.goal, range(len(skeleton), 0, -1), max_nodes)
+    if found is None:
+        return None
+    tail, result = found
+    return PlanOutcome(result.plan, result.steps, tail, outcome.goal, outcome.iterations, result,
+                       outcome.resolved_names)
+
+
+def _tail(context: PlanningContext, skeleton, goal: frozenset[Atom] | None, starts, max_nodes: int | None):
+    """The first tail of ``skeleton`` (from each index of ``starts`` in turn) whose grounded plan
+    works from the believed state and meets ``goal`` (when given): (tail, search result), or None."""
     grounded = GroundedSearch(context.domain, context.problem.objects,
                               **({"max_nodes": max_nodes} if max_nodes else {}))
-    skeleton = outcome.skeleton
-    for k in range(len(skeleton), 0, -1):
+    for k in starts:
         result = grounded.search(list(skeleton[k:]), context.problem.init)
-        if result.ok and not unmet_goal(outcome.goal, result.final_state):
-            return PlanOutcome(result.plan, result.steps, skeleton[k:], outcome.goal, outcome.iterations, result,
-                               outcome.resolved_names)
+        if result.ok and not (goal and unmet_goal(goal, result.final_state)):
+            return tuple(skeleton[k:]), result
     return None
 
 
@@ -254,11 +264,9 @@ def _resume(context: PlanningContext, error: RefinementError, max_nodes: int | N
         stated = None if raw_goal is None else translate_goal(context.domain, context.problem, raw_goal)
     except (TranslationError, PlanningError):
         return None
-    grounded = GroundedSearch(context.domain, context.problem.objects,
-                              **({"max_nodes": max_nodes} if max_nodes else {}))
-    for k in range(1, len(steps)):
-        result = grounded.search(steps[k:], context.problem.init)
-        if result.ok and not (stated and unmet_goal(stated, result.final_state)):
-            goal = stated or skeleton_goal(context.domain, result.steps, result.final_state)
-            return PlanOutcome(result.plan, result.steps, tuple(steps[k:]), goal, error.iterations, result, resolved)
-    return None
+    found = _tail(context, steps, stated, range(1, len(steps)), max_nodes)
+    if found is None:
+        return None
+    tail, result = found
+    goal = stated or skeleton_goal(context.domain, result.steps, result.final_state)
+    return PlanOutcome(result.plan, result.steps, tail, goal, error.iterations, result, resolved)

@@ -254,7 +254,9 @@ BENCHES = {
              ("--executions", int, 15, None))),
     "planning": ("bench_planning", "grounded search vs Fast Downward and pyperplan",
                  (("--max-objects", int, 10, None),
-                  ("--repeats", int, 5, "repeats of the grounded search per problem"))),
+                  ("--repeats", int, 5, "repeats of the grounded search per problem"),
+                  ("--corpus", str, None, "instruction corpus the language front end is timed over "
+                                          "(default: tests/planning/instructions.yaml)"))),
     "motion": ("bench_motion", "global planning, IK and last-inch tracking over seeded queries",
                (("--queries", int, 100, "seeded queries per scene"), ("--seed", int, 0, None))),
     "perception": ("bench_perception", "depth, segmentation and 6D pose accuracy over seeded views",

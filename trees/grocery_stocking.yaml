@@ -9,6 +9,7 @@ goal:
 - [at, cola_bottle_2, shelf]
 - [at, glass_bottle, shelf]
 - [at, juice_bottle, shelf]
+- [handempty]
 - [in-front-of, cola_bottle_2, glass_bottle]
 - [in-front-of, glass_bottle, juice_bottle]
 - [in-front-of, juice_bottle, cola_bottle]

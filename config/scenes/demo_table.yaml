@@ -12,4 +12,4 @@ locations:
   - {name: pour_area, surface: table, center: [0.4, 0.16], size: [0.15, 0.15]}
 objects:
   - {name: demonstrated, type: cola_bottle, location: demo_area, position: [0.0, 0.0]}
-  - {name: container, type: mug, location: pour_area, position: [0.0, 0.0], yaw: 1.2}
+  - {name: mug, type: mug, location: pour_area, position: [0.0, 0.0], yaw: 1.2}

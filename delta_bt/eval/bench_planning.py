@@ -4,7 +4,9 @@ Problems of 1 to 10 objects are row-stocking tasks (each object moved from the s
 the shelf, each in front of the previous one), the hardest of the paper's task shapes for a
 classical planner. The grounded search gets the skeleton of key actions, as it does from a
 planner backend; Fast Downward and pyperplan (through unified-planning) solve the same PDDL
-problem from scratch. The paper tasks are planned from their scenes' instructions.
+problem from scratch. The paper tasks are planned from their scenes' instructions. The language front end (the rules
+backend: parse, name resolution, skeleton and goal) is timed over the instruction corpus
+``tests/planning/instructions.yaml``.
 """
 
 from __future__ import annotations
@@ -12,9 +14,10 @@ from __future__ import annotations
 import itertools
 import statistics
 import time
+from pathlib import Path
 
 from delta_bt import config
-from delta_bt.errors import DeltaBTError
+from delta_bt.errors import ConfigError, DeltaBTError, PlanningError
 from delta_bt.planning.backends.base import PlanningContext
 from delta_bt.planning.backends.rules import RulesBackend
 from delta_bt.planning.domain import Domain, load_domain
@@ -24,6 +27,43 @@ from delta_bt.planning.translator import translate
 from delta_bt.world.scene import load_scene
 
 PAPER_TASKS = ("tight_shelf", "chemical_lab", "grocery_stocking")
+#: The instruction corpus the front end is timed over (in a source checkout).
+CORPUS = config.CONFIG_ROOT.parent / "tests" / "planning" / "instructions.yaml"
+
+
+def front_end_ms(corpus: str | None = None, repeats: int = 5) -> dict:
+    """The rules backend's time per instruction (ms) over the corpus: each instruction read,
+    resolved and turned into a skeleton and goal ``repeats`` times, its median kept; refusals
+    count too (they are read as far as the refusal)."""
+    path = CORPUS if corpus is None else Path(corpus)
+    if not path.is_file():
+        raise ConfigError("instruction corpus not found; pass --corpus FILE (a source checkout has "
+                          "tests/planning/instructions.yaml)", source=str(path))
+    doc = config.read_yaml(path)
+    data = doc.data
+    if not isinstance(data, dict):
+        raise ConfigError("an instruction corpus maps scene names to lists of {say: ...}", source=str(path))
+    domain, backend, per_instruction = load_domain(), RulesBackend(), []
+    for name, entries in data.items():
+        if name == "goals":
+            continue
+        scene = load_scene(config.CONFIG_ROOT / "scenes" / f"{name}.yaml")
+        problem = problem_from_scene(scene)
+        for i, entry in enumerate(entries if isinstance(entries, list) else []):
+            if not isinstance(entry, dict) or not isinstance(entry.get("say"), str):
+                raise ConfigError("an entry needs say: <instruction>", source=str(path), key=f"{name}[{i}]",
+                                  line=doc.lines.get((name, i)))
+            context = PlanningContext(entry["say"], scene, problem, domain)
+
+            def propose(c=context):
+                try:
+                    return backend.propose(c, [])
+                except PlanningError:
+                    return None
+
+            per_instruction.append(_median_ms(propose, repeats)[0])
+    return {"parse_ms_median": round(statistics.median(per_instruction), 3),
+            "parse_ms_max": round(max(per_instruction), 3), "parse_instructions": len(per_instruction)}
 
 
 def row_problem(n: int) -> tuple[Problem, list[Step]]:
@@ -65,7 +105,8 @@ def _classical(domain: Domain, problem: Problem, engine: str, repeats: int) -> t
     return ms, (len(result.plan.actions) if result.plan is not None else None)
 
 
-def run(max_objects: int = 10, repeats: int = 5, classical_repeats: int = 3, pyperplan_limit_s: float = 10.0) -> dict:
+def run(max_objects: int = 10, repeats: int = 5, classical_repeats: int = 3, pyperplan_limit_s: float = 10.0,
+        corpus: str | None = None) -> dict:
     """Measure; returns the JSON-ready figures. Pyperplan's blind-ish search grows exponentially
     with the objects: once one size takes longer than ``pyperplan_limit_s``, larger sizes are
     skipped (reported as null)."""
@@ -93,12 +134,14 @@ def run(max_objects: int = 10, repeats: int = 5, classical_repeats: int = 3, pyp
         sizes.append({"objects": n, "grounded_ms": round(grounded_ms, 3), "fast_downward_ms": round(fd_ms, 1),
                       "pyperplan_ms": None if pp_ms is None else round(pp_ms, 1), "grounded_len": len(result.plan),
                       "fast_downward_len": fd_len, "pyperplan_len": pp_len, "grounded_ok": result.ok})
-    return {"paper_tasks_ms": paper, "sizes": sizes}
+    return {"paper_tasks_ms": paper, "sizes": sizes, **front_end_ms(corpus, repeats)}
 
 
 def report(result: dict) -> str:
     """The figures as text, one line each."""
     lines: list[str] = []
+    lines.append(f"language front end over {result['parse_instructions']} instructions, ms per instruction: "
+                 f"median {result['parse_ms_median']:.2f}, max {result['parse_ms_max']:.2f}")
     lines.append("grounded search on the paper tasks (rules skeleton), median ms: "
                  + ", ".join(f"{task} {ms:.2f}" for task, ms in result["paper_tasks_ms"].items()))
     lines.append(f"{'objects':>7} {'grounded ms':>12} {'FastDownward ms':>16} {'pyperplan ms':>13} "

@@ -209,6 +209,11 @@ def plan_instruction(instruction: str, scene: Scene, planner: str | PlannerBacke
     images = tuple(options.pop("images", ()) or ())
     backend = make_backend(planner, **options) if isinstance(planner, str) else planner
     problem = problem_from_scene(scene, state)
+    clash = sorted(n for n in (*problem.items, *problem.locations)
+                   if n in domain.predicates or n in domain.types or domain.action(n) is not None)
+    if clash:  # PDDL needs distinct names: a validator could not read the problem
+        raise PlanningError(f"scene '{scene.name}': {', '.join(clash)} also name(s) a predicate, type or action of "
+                            f"the domain {domain.name}; rename it in the scene file")
     if init is not None:
         problem = Problem(problem.name, problem.items, problem.locations, frozenset(init), problem.goal)
     context = PlanningContext(instruction, scene, problem, domain, state, images)

@@ -164,9 +164,9 @@ def prepare(skill: str, object_type: str, seed: int = 0) -> Recording:
     if skill == "place":
         demonstrated.T_world_object = geo.transform(t=(*T_place[:2, 3], T_place[2, 3] + 0.12)) @ geo.transform(
             T_place[:3, :3])
-    container = objects["container"]
+    container = objects["mug"]
     if skill != "pour":
-        del objects["container"]
+        del objects["mug"]
     tools, obj_poses, openings = _script(skill, demonstrated.T_world_object, demonstrated.model, container, T_place)
     renderer = StereoRenderer(Robot(scene.robot_dir), WIDTH, HEIGHT)
     T_left = geo.look_at(CAMERA_EYE, CAMERA_TARGET)
@@ -198,7 +198,7 @@ def record(skill: str, object_type: str, out: str | Path, seed: int = 0, progres
     meta = {"skill": skill, "object": object_type, "source": f"simulated (delta-bt demo record, seed {seed})",
             "timestamps": [round(i / FPS, 4) for i in range(len(rec.tools))],
             "T_table_camera": np.round(T_left, 8).tolist()}
-    container = objects.get("container")
+    container = objects.get("mug")
     if skill == "pour":
         meta["target_object"] = container.type
     camera = {"width": cam.width, "height": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx, "cy": cam.cy,

@@ -10,7 +10,7 @@ from delta_bt.errors import ConfigError, PlanningError, UnknownNameError
 from delta_bt.planning.backends import BACKENDS, make_backend
 from delta_bt.planning.backends.base import PlannerBackend, Proposal
 from delta_bt.planning.backends.openai import OpenAIBackend, OpenAIConfig
-from delta_bt.planning.backends.rules import FORMS
+from delta_bt.planning.language.lexicon import HEADLINE_VERBS
 from delta_bt.planning.refine import RefinementError, plan_instruction
 from delta_bt.planning.translator import RawStep
 from delta_bt.world.scene import load_scene
@@ -50,11 +50,11 @@ def test_rules_forms(domain, lab, instruction, skeleton):
     assert not any(s.name in ("lookfor", "face", "initpose") for s in outcome.skeleton)
 
 
-def test_rules_rejects_unknown_phrasing_listing_the_forms(domain, lab):
+def test_rules_rejects_an_unknown_verb_naming_it_and_the_verbs_it_knows(domain, lab):
     with pytest.raises(PlanningError) as err:
         plan_instruction("Juggle the beaker", lab, domain=domain)
-    assert "does not understand 'Juggle the beaker'" in str(err.value)
-    assert all(form in str(err.value) for form in FORMS)
+    assert "does not understand 'Juggle the beaker': 'juggle' is not a verb it knows" in str(err.value)
+    assert all(verb in str(err.value) for verb in HEADLINE_VERBS)
 
 
 @pytest.mark.parametrize(("instruction", "message"), [
@@ -270,3 +270,11 @@ def test_an_ambiguous_name_lists_the_candidates_and_a_way_to_say_one(domain):
                               "juice_bottle; name one of them (e.g. 'the cola bottle 2')")
     assert [a.name for a in plan_instruction("Pick up the cola bottle 2.", grocery, "rules", domain=domain).plan][-1] \
         == "pick"
+
+
+def test_a_scene_name_that_is_also_a_pddl_name_is_refused_in_one_line(domain, write_scene):
+    from helpers import OPEN_TABLE
+
+    scene = load_scene(write_scene(OPEN_TABLE.replace("name: cup,", "name: container,")))
+    with pytest.raises(PlanningError, match="scene 'open_table': container also name"):
+        plan_instruction("Pick up the beaker.", scene, domain=domain)

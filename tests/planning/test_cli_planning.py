@@ -37,7 +37,7 @@ def test_plan_text_marks_inserted_actions(capsys):
 
 def test_plan_bad_instruction_exits_2(capsys):
     assert main(["plan", "Sing a song", "--scene", LAB]) == 2
-    assert "supported forms" in capsys.readouterr().err
+    assert "'sing' is not a verb it knows" in capsys.readouterr().err
 
 
 def test_failing_plan_exits_1_and_explains(tmp_path, capsys):
@@ -74,3 +74,14 @@ def test_bench_planning_json(capsys):
     for row in result["sizes"]:
         assert row["grounded_ms"] > 0 and row["fast_downward_ms"] > 0 and row["grounded_len"] > 0
         assert row["fast_downward_len"] and row["pyperplan_len"]
+    assert result["parse_instructions"] >= 200 and 0 < result["parse_ms_median"] <= result["parse_ms_max"]
+
+
+def test_bench_planning_names_a_missing_or_bad_corpus(tmp_path, capsys):
+    assert main(["bench", "planning", "--max-objects", "1", "--repeats", "1", "--corpus",
+                 str(tmp_path / "none.yaml")]) == 2
+    assert "none.yaml: instruction corpus not found; pass --corpus FILE" in capsys.readouterr().err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("tight_shelf:\n  - {goal: []}\n")
+    assert main(["bench", "planning", "--max-objects", "1", "--repeats", "1", "--corpus", str(bad)]) == 2
+    assert "bad.yaml:2: key 'tight_shelf[0]': an entry needs say: <instruction>" in capsys.readouterr().err

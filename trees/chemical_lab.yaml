@@ -4,6 +4,7 @@ instruction: Can you make green liquid in the cylinder?
 scene: config/scenes/chemical_lab.yaml
 seed: null
 goal:
+- [liquid-color, cylinder, green]
 - [poured, blue_beaker, cylinder]
 - [poured, yellow_flask, cylinder]
 databases: {trajectories: default}

@@ -38,7 +38,7 @@ from delta_bt import config
 from delta_bt.bt.behaviours import STATE, ApplyEffects, Guard, RetryWithPerturbation, Skill
 from delta_bt.errors import ConfigError
 from delta_bt.files import write_text_atomic
-from delta_bt.planning.domain import Domain
+from delta_bt.planning.domain import RESULT_PREDICATES, Domain
 from delta_bt.types import GroundAction
 
 FORMAT = "delta-bt tree"
@@ -216,10 +216,11 @@ def _goal(doc: config.YamlDoc, domain: Domain) -> frozenset:
     for i, atom in enumerate(value):
         if not (isinstance(atom, list) and atom and all(isinstance(v, str) for v in atom)):
             raise doc.error(("goal", i), f"expected an atom [predicate, argument, ...], {example}", TreeError)
-        arity = domain.predicates.get(atom[0])
+        arity = domain.predicates.get(atom[0], RESULT_PREDICATES.get(atom[0]))
         if arity is None:
             raise doc.error(("goal", i), f"unknown predicate '{atom[0]}'; the domain's: "
-                            f"{', '.join(sorted(domain.predicates))}", TreeError)
+                            f"{', '.join(sorted(domain.predicates))}; result conditions: "
+                            f"{', '.join(RESULT_PREDICATES)}", TreeError)
         if len(atom) - 1 != len(arity):
             raise doc.error(("goal", i), f"'{atom[0]}' takes {len(arity)} argument(s), not {len(atom) - 1}",
                             TreeError)

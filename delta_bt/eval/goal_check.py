@@ -8,6 +8,8 @@ recorded in the tree file). Each atom that names the world is judged geometrical
 * ``(poured s d)``: ``d`` holds liquid of every colour ``s`` held at the start (the colour that
   makes then follows from the mixing rules), and at most :data:`~delta_bt.eval.tasks.MAX_SPILL_ML`
   was spilled in all;
+* ``(liquid-color c k)``: the liquid in ``c`` shows colour ``k`` by the mixing rules (a result
+  condition: the plan is checked against the pours that make it);
 * ``(in-front-of o r)``: both stand upright on one location and ``o`` is displaced from ``r``
   towards the location's front (against its depth axis, the location's own x) by
   :data:`~delta_bt.eval.tasks.SPACING_MIN` to ``SPACING_MAX`` m, at most ``ROW_LATERAL`` m aside;
@@ -25,7 +27,7 @@ import numpy as np
 from delta_bt.eval.tasks import MAX_SPILL_ML, ROW_LATERAL, SPACING_MAX, SPACING_MIN, stands_on
 
 #: The predicates that state something about the world (the others are the robot's bookkeeping).
-WORLD_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between")
+WORLD_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between", "liquid-color")
 
 
 def unmet(goal, sim, initial) -> list[tuple[tuple, str]]:
@@ -60,6 +62,9 @@ def _why_not(atom: tuple, sim, initial) -> str:
         missing = sorted(wanted - has)
         color = sim.liquid_color(target) or "nothing"
         return f"'{target}' holds {color}, without {source}'s {' and '.join(missing)}" if missing else ""
+    if kind == "liquid-color":
+        shows = sim.liquid_color(args[0])
+        return "" if shows == args[1] else f"'{args[0]}' holds {shows or 'nothing'} (wanted {args[1]})"
     if kind == "in-front-of":
         return _in_front(sim, *args)
     return _between(sim, *args)

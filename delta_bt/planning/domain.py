@@ -22,6 +22,19 @@ from delta_bt.types import GroundAction
 Atom = tuple[str, ...]
 
 
+#: Goal conditions on the world that the domain does not model, with their argument types: the
+#: colour a container's liquid shows, by the mixing rules of ``config/liquids.yaml``. They travel
+#: with an instruction's goal (the tree file's ``goal``) and are judged after a run; a plan is
+#: checked against the rest of the goal (for a colour, the pours that make it), and the PDDL
+#: problem leaves them out.
+RESULT_PREDICATES: dict[str, tuple[str, ...]] = {"liquid-color": ("item", "color")}
+
+
+def planning_goal(goal) -> frozenset:
+    """The atoms of ``goal`` a plan can be checked against (all but :data:`RESULT_PREDICATES`')."""
+    return frozenset(a for a in goal if a[0] not in RESULT_PREDICATES)
+
+
 def atom_text(atom: Atom) -> str:
     """An atom as PDDL text: ``(at beaker coaster)``."""
     return "(" + " ".join(atom) + ")"

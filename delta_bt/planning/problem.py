@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from delta_bt.planning.domain import Atom, atom_text
+from delta_bt.planning.domain import Atom, atom_text, planning_goal
 from delta_bt.types import GroundAction
 from delta_bt.world.facts import planning_locations, scene_facts
 from delta_bt.world.robot_state import RobotState
@@ -39,7 +39,7 @@ class Problem:
         lines.append("  (:init")
         lines += [f"    {atom_text(a)}" for a in sorted(self.init)]
         lines.append("  )")
-        goal = sorted(self.goal)
+        goal = sorted(planning_goal(self.goal))  # a result condition (a liquid's colour) is no PDDL atom
         lines.append("  (:goal (and " + " ".join(atom_text(a) for a in goal) + "))" if goal else "  (:goal (and))")
         lines.append(")")
         return "\n".join(lines) + "\n"

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from delta_bt import config
 from delta_bt.planning.backends.base import PlanningContext
-from delta_bt.planning.translator import GOAL_PREDICATES
+from delta_bt.planning.translator import goal_predicates
 
 PROMPTS = config.CONFIG_ROOT / "prompts"
 
@@ -31,14 +31,16 @@ def load_task_prompt(path: str | Path | None = None) -> TaskPrompt:
 GOAL_MEANINGS = {"at": "the object stands at the location", "holding": "the gripper holds the object",
                  "handempty": "the gripper holds nothing", "poured": "the first object has been poured into the second",
                  "in-front-of": "the first object stands directly in front of the second",
-                 "between": "the first object stands between the second and the third"}
+                 "between": "the first object stands between the second and the third",
+                 "liquid-color": "the object's liquid shows the colour (by the mixing rules; the pours that make it "
+                                 "must be in the plan)"}
 
 
 def goal_conditions(domain) -> str:
     """The goal predicates a reply's ``Goal:`` block may use, one per line with their parameters."""
-    words = {"item": "object_name", "location": "location_name"}
-    return "\n".join(f"- ({p}{''.join(' ' + words.get(t, t) for t in domain.predicates[p])}): {GOAL_MEANINGS[p]}"
-                     for p in GOAL_PREDICATES if p in domain.predicates)
+    words = {"item": "object_name", "location": "location_name", "color": "color_name"}
+    return "\n".join(f"- ({p}{''.join(' ' + words.get(t, t) for t in types)}): {GOAL_MEANINGS[p]}"
+                     for p, types in goal_predicates(domain).items())
 
 
 def render(prompt: TaskPrompt, context: PlanningContext, feedback: list[str], last_plan: str) -> list[dict]:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 
 from delta_bt.errors import PlanningError
 from delta_bt.planning.backends.base import PlannerBackend, PlanningContext
-from delta_bt.planning.domain import Atom, Domain, atom_text, load_domain
+from delta_bt.planning.domain import Atom, Domain, atom_text, load_domain, planning_goal
 from delta_bt.planning.problem import Problem, problem_from_scene
 from delta_bt.planning.search import Feasibility, GroundedSearch, SearchResult, Step, simulate
 from delta_bt.planning.translator import (
@@ -94,8 +94,9 @@ def search_feedback(domain: Domain, result: SearchResult, searched: bool = True)
 
 
 def unmet_goal(goal: frozenset[Atom], final: frozenset[Atom]) -> tuple[Atom, ...]:
-    """The atoms of ``goal`` that do not hold in a plan's ``final`` state, in sorted order."""
-    return tuple(sorted(goal - final))
+    """The atoms of ``goal`` that do not hold in a plan's ``final`` state, in sorted order (a
+    result condition, such as a liquid's colour, is the world's to show, not the plan's)."""
+    return tuple(sorted(planning_goal(goal) - final))
 
 
 def goal_feedback(unmet: tuple[Atom, ...], result: SearchResult) -> str:
@@ -159,7 +160,8 @@ def plan_with_refinement(context: PlanningContext, backend: PlannerBackend, max_
         try:
             steps, resolved = translate(context.domain, context.problem, list(proposal.steps))
             if proposal.raw_goal is not None:  # the goal as the reply wrote it: checked like its plan
-                proposal = replace(proposal, goal=translate_goal(context.domain, context.problem, proposal.raw_goal))
+                proposal = replace(proposal, goal=translate_goal(context.domain, context.problem, proposal.raw_goal,
+                                                                 tuple(context.scene.colors.colors)))
         except TranslationError as exc:
             feedback = exc.messages
             rounds.append(Iteration(number, proposal.text, tuple(feedback), time.perf_counter() - started))
@@ -266,7 +268,8 @@ def _resume(context: PlanningContext, error: RefinementError, max_nodes: int | N
     try:
         steps, resolved = translate(context.domain, context.problem, parse_reply(last))
         raw_goal = parse_goal(last)
-        stated = None if raw_goal is None else translate_goal(context.domain, context.problem, raw_goal)
+        stated = None if raw_goal is None else translate_goal(context.domain, context.problem, raw_goal,
+                                                              tuple(context.scene.colors.colors))
     except (TranslationError, PlanningError):
         return None
     found = _tail(context, steps, stated, range(1, len(steps)), max_nodes)

@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass
 
 from delta_bt.errors import PlanningError
-from delta_bt.planning.domain import Domain
+from delta_bt.planning.domain import RESULT_PREDICATES, Domain
 from delta_bt.planning.mesh_select import best_match, tokens
 from delta_bt.planning.problem import Problem
 from delta_bt.planning.search import Step
@@ -25,7 +25,7 @@ from delta_bt.planning.search import Step
 _GOAL_LINE = re.compile(r"^\s*(?:[-*]\s*)?\(\s*([a-z][a-z_-]*)((?:\s+[A-Za-z0-9][A-Za-z0-9_-]*)*)\s*\)\s*$")
 #: What an instruction may ask for: the world's state after the task. The domain's other
 #: predicates are the robot's own bookkeeping (the camera's view, saved poses, maps) or fixed.
-GOAL_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between")
+GOAL_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between", "liquid-color")
 _ACTION_LINE = re.compile(r"^\s*(?:(?:\d+)\s*[.):]\s*|[-*]\s*)?([A-Za-z][A-Za-z_-]*)\s*\(([^()]*)\)\s*[.;,]?\s*$")
 
 
@@ -125,19 +125,28 @@ def parse_goal(text: str) -> tuple[RawAtom, ...] | None:
     return tuple(atoms)
 
 
-def translate_goal(domain: Domain, problem: Problem, goal: tuple[RawAtom, ...]) -> frozenset[tuple[str, ...]]:
+def goal_predicates(domain: Domain) -> dict[str, tuple[str, ...]]:
+    """The conditions a goal may use, with their argument types: the domain's goal predicates and
+    the result conditions (:data:`~delta_bt.planning.domain.RESULT_PREDICATES`)."""
+    return {p: domain.predicates.get(p, RESULT_PREDICATES.get(p)) for p in GOAL_PREDICATES
+            if p in domain.predicates or p in RESULT_PREDICATES}
+
+
+def translate_goal(domain: Domain, problem: Problem, goal: tuple[RawAtom, ...],
+                   colors: tuple[str, ...] = ()) -> frozenset[tuple[str, ...]]:
     """The goal atoms of ``goal``: each a goal predicate of the domain with its arity, over the
-    problem's objects of the right types (exact names: a goal is not paraphrased).
+    problem's objects of the right types (exact names: a goal is not paraphrased) and the scene's
+    liquid ``colors``.
 
     Raises:
         TranslationError: with ``Failed to create goal (...): {error}.`` for each bad atom.
     """
-    known = ", ".join(f"({p}{''.join(' ?' + t for t in domain.predicates[p])})"
-                      for p in GOAL_PREDICATES if p in domain.predicates)
-    by_type = {"item": list(problem.items), "location": list(problem.locations)}
+    conditions = goal_predicates(domain)
+    known = ", ".join(f"({p}{''.join(' ?' + t for t in types)})" for p, types in conditions.items())
+    by_type = {"item": list(problem.items), "location": list(problem.locations), "color": sorted(colors)}
     errors, atoms = [], set()
     for raw in goal:
-        types = domain.predicates.get(raw.predicate) if raw.predicate in GOAL_PREDICATES else None
+        types = conditions.get(raw.predicate)
         if types is None:
             errors.append(f"Failed to create goal {raw}: '{raw.predicate}' is not a goal condition; a goal may "
                           f"use {known}.")

@@ -69,7 +69,8 @@ tree:
     ("tree:\n", "perception: oracle\ntree:\n", r"key 'perception': expected a mapping"),
     ("tree:\n", "goal: [[at, beaker]]\ntree:\n", r"tree.yaml:3: key 'goal\[0\]': 'at' takes 2 argument\(s\), not 1"),
     ("tree:\n", "goal: [[onto, beaker, coaster]]\ntree:\n",
-     r"key 'goal\[0\]': unknown predicate 'onto'; the domain's: "),
+     r"key 'goal\[0\]': unknown predicate 'onto'; the domain's: .*; result conditions: liquid-color"),
+    ("tree:\n", "goal: [[liquid-color, beaker]]\ntree:\n", r"'liquid-color' takes 2 argument\(s\), not 1"),
     ("tree:\n", "goal: (at beaker coaster)\ntree:\n", r"key 'goal': expected a list of atoms, e.g. \[\[at, beaker"),
 ])
 def test_bad_tree_files_name_file_line_and_key(tmp_path, domain, old, new, message):

@@ -56,6 +56,16 @@ def test_a_pour_is_judged_by_the_liquid_the_target_holds_and_the_spill():
         (("poured", "flask", "cylinder"), "'cylinder' holds blue, without flask's yellow")]
 
 
+def test_a_liquid_colour_is_judged_by_the_colour_the_container_shows():
+    cylinder = _object("cylinder", (0.5, 0.0), "shelf", 0.40, liquid={"blue": 30.0, "yellow": 2.0})
+    goal = {("liquid-color", "cylinder", "green")}
+    assert unmet(goal, _world([cylinder], colors={"cylinder": "green"}), None) == []
+    # a trickle of yellow is a pour of it, but the liquid still shows blue by the mixing rules
+    assert unmet(goal, _world([cylinder], colors={"cylinder": "blue"}), None) == [
+        (("liquid-color", "cylinder", "green"), "'cylinder' holds blue (wanted green)")]
+    assert unmet(goal, _world([cylinder]), None)[0][1] == "'cylinder' holds nothing (wanted green)"
+
+
 def test_in_front_of_is_measured_against_the_locations_depth_axis():
     back = _object("cola", (0.65, 0.00), "shelf", 0.40)
     goal = {("in-front-of", "juice", "cola")}

@@ -16,9 +16,11 @@ goals:
   - &beaker_coaster ["(at beaker coaster)", "(handempty)"]
   - &juice_coaster ["(at juice_bottle coaster)", "(handempty)"]
   - &cola_coaster ["(at cola_bottle coaster)", "(handempty)"]
-  - &green ["(poured blue_beaker cylinder)", "(poured yellow_flask cylinder)"]
-  - &purple ["(poured red_cup cylinder)", "(poured blue_beaker cylinder)"]
-  - &orange ["(poured red_cup cylinder)", "(poured yellow_flask cylinder)"]
+  - &green_pours ["(poured blue_beaker cylinder)", "(poured yellow_flask cylinder)"]
+  - &green ["(poured blue_beaker cylinder)", "(poured yellow_flask cylinder)", "(liquid-color cylinder green)"]
+  - &purple_pours ["(poured red_cup cylinder)", "(poured blue_beaker cylinder)"]
+  - &purple ["(poured red_cup cylinder)", "(poured blue_beaker cylinder)", "(liquid-color cylinder purple)"]
+  - &orange ["(poured red_cup cylinder)", "(poured yellow_flask cylinder)", "(liquid-color cylinder orange)"]
   - &row ["(at cola_bottle shelf)", "(at juice_bottle shelf)", "(at glass_bottle shelf)", "(at cola_bottle_2 shelf)",
           "(in-front-of juice_bottle cola_bottle)", "(in-front-of glass_bottle juice_bottle)",
           "(in-front-of cola_bottle_2 glass_bottle)", "(handempty)"]
@@ -60,7 +62,7 @@ tight_shelf:
   - {say: "Place the juice bottle from the shelf onto the coaster.", goal: *juice_coaster}
   - {say: "Put the juice on the coaster.", goal: *juice_coaster}
   - {say: "Move the orange juice bottle to the coaster.", goal: *juice_coaster}
-  - {say: "Put the cola bottle on the coaster.", goal: *cola_coaster}
+  - {say: "Put the cola bottle on the coaster.", goal: *cola_coaster, run: true}
   - {say: "I want the cola on the coaster.", goal: *cola_coaster}
   - {say: "Take the cola bottle off the shelf and leave it on the coaster.", goal: *cola_coaster}
   # picking and holding
@@ -70,7 +72,7 @@ tight_shelf:
   - {say: "Please lift the juice bottle.", goal: ["(holding juice_bottle)"]}
   - {say: "Take the cola bottle off the shelf.", goal: ["(holding cola_bottle)"]}
   - {say: "Hold the glass.", goal: ["(holding beaker)"]}
-  - {say: "Pick up the beaker and put it back.", goal: ["(at beaker shelf)", "(handempty)"]}
+  - {say: "Pick up the beaker and put it back.", goal: ["(at beaker shelf)", "(handempty)"], run: true}
   - {say: "Pick up the cola bottle, then put it back on the shelf.", goal: ["(at cola_bottle shelf)", "(handempty)"]}
   - {say: "Grab the juice bottle and return it to the shelf.", goal: ["(at juice_bottle shelf)", "(handempty)"]}
   # several steps
@@ -110,30 +112,30 @@ chemical_lab:
   - {say: "Could you turn the cylinder green?", goal: *green}
   - {say: "I want green liquid in the cylinder.", goal: *green}
   - {say: "I'd like some green liquid in the graduated cylinder, please.", goal: *green}
-  - {say: "Mix the blue and the yellow in the cylinder.", goal: *green}
-  - {say: "Mix blue and yellow liquid in the cylinder.", goal: *green}
-  - {say: "Combine the blue beaker and the yellow flask in the cylinder.", goal: *green}
-  - {say: "Pour the blue beaker into the cylinder, then pour the yellow flask into it too.", goal: *green}
-  - {say: "Pour the blue beaker and the yellow flask into the cylinder.", goal: *green}
+  - {say: "Mix the blue and the yellow in the cylinder.", goal: *green_pours}
+  - {say: "Mix blue and yellow liquid in the cylinder.", goal: *green_pours}
+  - {say: "Combine the blue beaker and the yellow flask in the cylinder.", goal: *green_pours}
+  - {say: "Pour the blue beaker into the cylinder, then pour the yellow flask into it too.", goal: *green_pours}
+  - {say: "Pour the blue beaker and the yellow flask into the cylinder.", goal: *green_pours}
   - {say: "Fill the cylinder with green liquid.", goal: *green}
   - {say: "The cylinder should be green.", goal: *green}
   - {say: "Create green liquid in the cylinder.", goal: *green}
   - {say: "Prepare a green mixture in the cylinder.", goal: *green}
   - {say: "First pour the blue into the cylinder, then add the yellow.", refuse: "say where to add it"}
-  - {say: "First pour the blue into the cylinder, then add the yellow to it.", goal: *green}
-  - {say: "Empty the blue beaker into the cylinder and then empty the yellow flask into the cylinder.", goal: *green}
+  - {say: "First pour the blue into the cylinder, then add the yellow to it.", goal: *green_pours}
+  - {say: "Empty the blue beaker into the cylinder and then empty the yellow flask into the cylinder.", goal: *green_pours}
   - {say: "Hey, make me green liquid in the tall cylinder.", refuse: "no object in the scene matches 'tall cylinder'"}
   # other colours and targets
   - {say: "Can you make purple liquid in the cylinder?", goal: *purple, run: true}
   - {say: "Make the cylinder purple.", goal: *purple}
-  - {say: "Mix the red and the blue in the cylinder.", goal: *purple}
+  - {say: "Mix the red and the blue in the cylinder.", goal: *purple_pours}
   - {say: "Can you make orange liquid in the cylinder?", goal: *orange}
-  - {say: "Make orange liquid in the mug.", goal: ["(poured red_cup mug)", "(poured yellow_flask mug)"]}
-  - {say: "I want purple liquid in the mug.", goal: ["(poured red_cup mug)", "(poured blue_beaker mug)"]}
-  - {say: "Turn the mug green.", goal: ["(poured blue_beaker mug)", "(poured yellow_flask mug)"]}
-  - {say: "Make green liquid in the red cup.", goal: ["(poured blue_beaker red_cup)", "(poured yellow_flask red_cup)"]}
-  - {say: "Make purple in the yellow flask.", goal: ["(poured red_cup yellow_flask)", "(poured blue_beaker yellow_flask)"]}
-  - {say: "Make blue liquid in the cylinder.", goal: ["(poured blue_beaker cylinder)"]}
+  - {say: "Make orange liquid in the mug.", goal: ["(liquid-color mug orange)", "(poured red_cup mug)", "(poured yellow_flask mug)"]}
+  - {say: "I want purple liquid in the mug.", goal: ["(liquid-color mug purple)", "(poured red_cup mug)", "(poured blue_beaker mug)"]}
+  - {say: "Turn the mug green.", goal: ["(liquid-color mug green)", "(poured blue_beaker mug)", "(poured yellow_flask mug)"]}
+  - {say: "Make green liquid in the red cup.", goal: ["(liquid-color red_cup green)", "(poured blue_beaker red_cup)", "(poured yellow_flask red_cup)"]}
+  - {say: "Make purple in the yellow flask.", goal: ["(liquid-color yellow_flask purple)", "(poured red_cup yellow_flask)", "(poured blue_beaker yellow_flask)"]}
+  - {say: "Make blue liquid in the cylinder.", goal: ["(liquid-color cylinder blue)", "(poured blue_beaker cylinder)"]}
   # single pours
   - {say: "Pour the blue beaker into the cylinder.", goal: ["(poured blue_beaker cylinder)"], run: true}
   - {say: "Pour the red cup into the mug.", goal: ["(poured red_cup mug)"], run: true}
@@ -142,7 +144,7 @@ chemical_lab:
   - {say: "Pour the liquid from the red cup into the mug.", goal: ["(poured red_cup mug)"]}
   - {say: "Pour from the yellow flask into the cylinder.", goal: ["(poured yellow_flask cylinder)"]}
   - {say: "Empty the red cup into the mug.", goal: ["(poured red_cup mug)"]}
-  - {say: "Fill the mug with the red cup.", goal: ["(poured red_cup mug)"]}
+  - {say: "Fill the mug with the red cup.", goal: ["(poured red_cup mug)"], run: true}
   - {say: "Fill the mug with the red liquid.", goal: ["(poured red_cup mug)"]}
   - {say: "Fill up the cylinder with the yellow.", goal: ["(poured yellow_flask cylinder)"]}
   - {say: "Add the yellow to the cylinder.", goal: ["(poured yellow_flask cylinder)"]}
@@ -157,7 +159,7 @@ chemical_lab:
   # moving glassware
   - {say: "Pick up the mug.", goal: ["(holding mug)"], run: true}
   - {say: "Put the mug on the staging area.", goal: ["(at mug staging_area)", "(handempty)"], run: true}
-  - {say: "Move the red cup to the staging area.", goal: ["(at red_cup staging_area)", "(handempty)"]}
+  - {say: "Move the red cup to the staging area.", goal: ["(at red_cup staging_area)", "(handempty)"], run: true}
   - {say: "Take the yellow flask to the staging area.", goal: ["(at yellow_flask staging_area)", "(handempty)"]}
   - {say: "Move the cylinder from the lab area to the staging area.", goal: ["(at cylinder staging_area)", "(handempty)"]}
   - {say: "The mug goes on the staging area.", goal: ["(at mug staging_area)", "(handempty)"]}
@@ -171,7 +173,7 @@ chemical_lab:
   - {say: "Pick up the red cup and put it back.", goal: ["(at red_cup lab_area)", "(handempty)"]}
   # several steps
   - {say: "Make green liquid in the cylinder, then put the cylinder on the staging area.",
-     goal: ["(poured blue_beaker cylinder)", "(poured yellow_flask cylinder)", "(at cylinder staging_area)",
+     goal: ["(liquid-color cylinder green)", "(poured blue_beaker cylinder)", "(poured yellow_flask cylinder)", "(at cylinder staging_area)",
             "(handempty)"]}
   - {say: "Pour the red cup into the mug, then move the mug to the staging area.",
      goal: ["(poured red_cup mug)", "(at mug staging_area)", "(handempty)"]}
@@ -197,7 +199,7 @@ chemical_lab:
   - {say: "Make green liquid in the lab area.", refuse: "'lab area' is a location"}
   - {say: "Pour the blue beaker onto the staging area.", refuse: "'staging area' is a location"}
   - {say: "Make brown liquid in the cylinder.",
-     goal: ["(poured red_cup cylinder)", "(poured yellow_flask cylinder)", "(poured blue_beaker cylinder)"]}
+     goal: ["(liquid-color cylinder brown)", "(poured red_cup cylinder)", "(poured yellow_flask cylinder)", "(poured blue_beaker cylinder)"]}
   - {say: "Put both cups on the staging area.", refuse: "names 2, but 1 fit"}
   - {say: "Pick up the third flask.", refuse: "there is no third 'flask': only 1 (yellow_flask)"}
   - {say: "Mix the blue and the yellow.", refuse: "say where to mix it"}
@@ -242,10 +244,10 @@ grocery_stocking:
   - {say: "Put the juice bottle on the shelf.", goal: ["(at juice_bottle shelf)", "(handempty)"], run: true}
   - {say: "Place the glass bottle from the staging area onto the shelf.", goal: ["(at glass_bottle shelf)", "(handempty)"], run: true}
   - {say: "Move the cola bottle 2 to the shelf.", goal: ["(at cola_bottle_2 shelf)", "(handempty)"]}
-  - {say: "Move the second cola bottle to the shelf.", goal: ["(at cola_bottle_2 shelf)", "(handempty)"]}
+  - {say: "Move the second cola bottle to the shelf.", goal: ["(at cola_bottle_2 shelf)", "(handempty)"], run: true}
   - {say: "Put the first cola bottle on the shelf.", goal: ["(at cola_bottle shelf)", "(handempty)"]}
   - {say: "Put the last cola bottle on the shelf.", goal: ["(at cola_bottle_2 shelf)", "(handempty)"]}
-  - {say: "Pick up the glass bottle.", goal: ["(holding glass_bottle)"]}
+  - {say: "Pick up the glass bottle.", goal: ["(holding glass_bottle)"], run: true}
   - {say: "Grab the juice.", goal: ["(holding juice_bottle)"]}
   - {say: "Pick up the transparent bottle.", goal: ["(holding glass_bottle)"]}
   - {say: "Pick up the clear bottle and put it on the shelf.", goal: ["(at glass_bottle shelf)", "(handempty)"]}

@@ -117,6 +117,7 @@ class RulesBackend(PlannerBackend):
         elif request.kind == "make":
             for source in self._sources(draft.context, draft.names, args[0], request.colour):
                 draft.pour(source, args[0])
+            draft._add(("liquid-color", args[0], request.colour))
         else:
             self._row(draft, request)
 

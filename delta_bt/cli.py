@@ -131,7 +131,7 @@ def _compile(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from delta_bt.bt.executive import run_tree
-    from delta_bt.bt.snapshot import append_task_check
+    from delta_bt.bt.snapshot import append_task_check, task_check_record
     from delta_bt.eval.outcome import run_failure
     from delta_bt.eval.session import OpenedWorld
 
@@ -153,8 +153,10 @@ def _run(args: argparse.Namespace) -> int:
     with watching(args, world) as observer:
         result = run_tree(args.tree, args.seed, progress=None if args.tui else show, log_path=args.log,
                           observer=observer, perception=perception, world=world, oracles=world.oracles)
-    failure = run_failure(result, world.truth)
-    done = failure is None
+        failure = run_failure(result, world.truth)
+        done = failure is None
+        if observer is not None:  # the viewer's badge shows the command's verdict, not only the tree's
+            observer.verdict(task_check_record(done, failure))
     report = {"success": done, "task": result.scene.spec.task.family if result.scene.spec.task else None,
               "seed": args.seed, "failure": failure, "duration_s": round(result.seconds, 2),
               "replans": result.replans, "ticks": result.ticks}

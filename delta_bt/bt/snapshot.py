@@ -288,8 +288,12 @@ def log_header(tree_path: str, instruction: str, scene, robot, world: str, stack
             "started": round(time.time(), 3)}
 
 
+def task_check_record(success: bool, failure: dict | None) -> dict:
+    """The task check's verdict (what ``delta-bt run`` printed), as its log and viewer carry it."""
+    return {"schema": TASK_CHECK_SCHEMA, "version": VERSION, "success": success, "failure": failure}
+
+
 def append_task_check(log_path: str | Path, success: bool, failure: dict | None) -> None:
-    """End a finished run's log with the task check's verdict (what ``delta-bt run`` printed)."""
+    """End a finished run's log with the task check's verdict."""
     with open(log_path, "a", encoding="utf-8") as log:
-        log.write(json.dumps({"schema": TASK_CHECK_SCHEMA, "version": VERSION, "success": success,
-                              "failure": failure}) + "\n")
+        log.write(json.dumps(task_check_record(success, failure)) + "\n")

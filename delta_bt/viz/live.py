@@ -37,6 +37,7 @@ class LiveViewer:
         #: The opened world (:class:`delta_bt.eval.session.OpenedWorld`): in a simulation its truth
         #: is shown beside the estimates (SIMULATION ONLY; it never goes into the run's log).
         self.world = world
+        self._last: dict | None = None
 
     def start(self) -> LiveViewer:
         """Start the page's server and meshcat's (if the scene is shown)."""
@@ -67,7 +68,14 @@ class LiveViewer:
                 self.publisher.submit(self._scene.copy())
             if "geometry" in scene:
                 snapshot = snapshot | {"scene": {k: v for k, v in scene.items() if k != "geometry"}}
+        self._last = snapshot
         self.stream.publish(snapshot)
+
+    def verdict(self, record: dict) -> None:
+        """The run's verdict (the task check ``delta-bt run`` reports): the last snapshot again,
+        carrying it, so that the page's badge says what the command says."""
+        if self._last is not None:
+            self.stream.publish(self._last | {"verdict": record})
 
     def close(self, linger: float = 0.0, drain: float = 2.0) -> None:
         """Keep serving ``linger`` s, end the stream (pages get up to ``drain`` s for the last
@@ -136,3 +144,9 @@ class Watch:
         snapshot = self.snapshots.take(executive, tick, time.perf_counter() - self._started)
         for view in self.views:
             view.show(snapshot)
+
+    def verdict(self, record: dict) -> None:
+        """The task check's verdict, to each view that shows one."""
+        for view in self.views:
+            if hasattr(view, "verdict"):
+                view.verdict(record)

@@ -128,10 +128,14 @@ class RunLog:
         return len(self.offsets)
 
     def snapshot(self, index: int) -> dict:
-        """The snapshot at ``index`` (0-based, in file order)."""
+        """The snapshot at ``index`` (0-based, in file order); the last carries the log's verdict
+        (``verdict``: the task check the run ended with), when it has one."""
         with self.path.open("rb") as handle:
             handle.seek(self.offsets[index])
-            return json.loads(handle.readline())
+            snapshot = json.loads(handle.readline())
+        if self.task_check is not None and index % len(self.offsets) == len(self.offsets) - 1:
+            snapshot["verdict"] = self.task_check
+        return snapshot
 
     def scene_at(self, index: int, snapshot: dict | None = None) -> SceneState | None:
         """The 3D scene at ``index`` (whose ``snapshot`` may be given): that snapshot's robot and

@@ -46,8 +46,10 @@ def test_the_live_page_shows_statuses_changing_and_the_final_status(browser, liv
                            state="attached", timeout=PATIENCE_MS)
     page.wait_for_selector('body[data-ended="1"]', state="attached", timeout=PATIENCE_MS)
     assert proc.wait(timeout=PATIENCE_MS / 1000) == 1  # the tree succeeded; looking is not the task
-    assert page.inner_text("#run-status") == "SUCCESS"
-    assert page.get_attribute("#run-status", "data-status") == "SUCCESS"
+    # the badge says what the command says (its task check), the tree's rows what the tree did
+    page.wait_for_selector('#run-status[data-status="FAILURE"]', timeout=PATIENCE_MS)
+    assert page.inner_text("#run-status") == "FAILED at task"
+    assert "unmet goal (holding beaker)" in page.get_attribute("#run-status", "title")
     assert page.get_attribute('.row[data-name="(lookfor beaker shelf)"]', "data-status") == "SUCCESS"
     stats = page.locator("#stats")
     assert int(stats.get_attribute("data-status-changes")) > 0
@@ -99,8 +101,9 @@ def test_the_replay_of_a_simulated_run_shows_its_scene(browser, live_run, tmp_pa
         page = browser.new_page()
         page.goto(viewer.url)
         page.wait_for_selector("#timeline:not([hidden])", timeout=PATIENCE_MS)
-        page.click("#last")
-        page.wait_for_selector('#run-status[data-status="SUCCESS"]', timeout=PATIENCE_MS)
+        page.click("#last")  # the log ends with the task check: its verdict, as the command printed it
+        page.wait_for_selector('#run-status[data-status="FAILURE"]', timeout=PATIENCE_MS)
+        assert page.inner_text("#run-status") == "FAILED at task"
         assert "beaker" in page.inner_text("#objects")
         assert page.frame_locator("#scene").locator("canvas").count() >= 1
         assert viewer.replay.publisher.flush(PATIENCE_MS / 1000) and viewer.replay.publisher.error == ""

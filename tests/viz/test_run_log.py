@@ -58,6 +58,8 @@ def test_a_log_read_back_gives_the_timeline_and_the_scene_at_any_snapshot(cli_ru
     assert len(log) == len(path.read_text().splitlines()) - 2 and not log.truncated  # the header, the verdict
     assert log.task_check["success"] is False
     assert log.timeline[-1]["status"] == "SUCCESS"
+    # the last snapshot carries the verdict (the viewer's badge shows it), the others do not
+    assert log.snapshot(len(log) - 1)["verdict"] == log.task_check and "verdict" not in log.snapshot(0)
     last = log.scene_at(len(log) - 1)
     # Every layer comes from the last snapshot up to the end that carried it.
     for layer, lines in log.layer_lines.items():

@@ -216,11 +216,16 @@ function drawFailures(snapshot) {
 
 function draw(snapshot) {
   view.last = snapshot;
+  // the run's verdict (the task check the command reports) once it has one; the tree's status before
   const badge = $("run-status");
-  badge.textContent = snapshot.status;
-  badge.dataset.status = snapshot.status;
-  badge.className = `badge status status-${snapshot.status}`;
-  if (snapshot.status !== "RUNNING" && snapshot.feedback) badge.title = snapshot.feedback;
+  const verdict = snapshot.verdict;
+  const status = verdict ? (verdict.success ? "SUCCESS" : "FAILURE") : snapshot.status;
+  badge.textContent = verdict && !verdict.success && verdict.failure
+    ? `FAILED at ${verdict.failure.node}` : status;
+  badge.dataset.status = status;
+  badge.className = `badge status status-${status}`;
+  if (verdict && verdict.failure) badge.title = verdict.failure.reason;
+  else if (snapshot.status !== "RUNNING" && snapshot.feedback) badge.title = snapshot.feedback;
   $("clock").textContent = `tick ${snapshot.tick} · ${snapshot.t.toFixed(2)} s` +
     (snapshot.replans ? ` · ${snapshot.replans} replan(s)` : "");
   drawTree(snapshot);

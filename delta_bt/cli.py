@@ -259,6 +259,9 @@ BENCHES = {
                   ("--repeats", int, 5, "repeats of the grounded search per problem"),
                   ("--corpus", str, None, "instruction corpus the language front end is timed over "
                                           "(default: tests/planning/instructions.yaml)"))),
+    "instructions": ("bench_instructions", "the instruction corpus's run: true sample on the simulated robot",
+                     (("--corpus", str, None, "instruction corpus (default: tests/planning/instructions.yaml)"),
+                      ("--seed", int, 0, "scene variation"), ("--workers", int, 2, "runs in parallel"))),
     "motion": ("bench_motion", "global planning, IK and last-inch tracking over seeded queries",
                (("--queries", int, 100, "seeded queries per scene"), ("--seed", int, 0, None))),
     "perception": ("bench_perception", "depth, segmentation and 6D pose accuracy over seeded views",

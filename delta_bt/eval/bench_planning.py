@@ -31,28 +31,40 @@ PAPER_TASKS = ("tight_shelf", "chemical_lab", "grocery_stocking")
 CORPUS = config.CONFIG_ROOT.parent / "tests" / "planning" / "instructions.yaml"
 
 
-def front_end_ms(corpus: str | None = None, repeats: int = 5) -> dict:
-    """The rules backend's time per instruction (ms) over the corpus: each instruction read,
-    resolved and turned into a skeleton and goal ``repeats`` times, its median kept; refusals
-    count too (they are read as far as the refusal)."""
+def read_corpus(corpus: str | None = None) -> dict[str, list[dict]]:
+    """The instruction corpus (default :data:`CORPUS`): scene name -> its entries, each with ``say``.
+
+    Raises:
+        ConfigError: naming the file (and the line and key of a bad entry).
+    """
     path = CORPUS if corpus is None else Path(corpus)
     if not path.is_file():
         raise ConfigError("instruction corpus not found; pass --corpus FILE (a source checkout has "
                           "tests/planning/instructions.yaml)", source=str(path))
     doc = config.read_yaml(path)
-    data = doc.data
-    if not isinstance(data, dict):
+    if not isinstance(doc.data, dict):
         raise ConfigError("an instruction corpus maps scene names to lists of {say: ...}", source=str(path))
-    domain, backend, per_instruction = load_domain(), RulesBackend(), []
-    for name, entries in data.items():
-        if name == "goals":
+    out = {}
+    for name, entries in doc.data.items():
+        if name == "goals":  # the anchors of goals written once
             continue
-        scene = load_scene(config.CONFIG_ROOT / "scenes" / f"{name}.yaml")
-        problem = problem_from_scene(scene)
         for i, entry in enumerate(entries if isinstance(entries, list) else []):
             if not isinstance(entry, dict) or not isinstance(entry.get("say"), str):
                 raise ConfigError("an entry needs say: <instruction>", source=str(path), key=f"{name}[{i}]",
                                   line=doc.lines.get((name, i)))
+        out[name] = list(entries or [])
+    return out
+
+
+def front_end_ms(corpus: str | None = None, repeats: int = 5) -> dict:
+    """The rules backend's time per instruction (ms) over the corpus: each instruction read,
+    resolved and turned into a skeleton and goal ``repeats`` times, its median kept; refusals
+    count too (they are read as far as the refusal)."""
+    domain, backend, per_instruction = load_domain(), RulesBackend(), []
+    for name, entries in read_corpus(corpus).items():
+        scene = load_scene(config.CONFIG_ROOT / "scenes" / f"{name}.yaml")
+        problem = problem_from_scene(scene)
+        for entry in entries:
             context = PlanningContext(entry["say"], scene, problem, domain)
 
             def propose(c=context):

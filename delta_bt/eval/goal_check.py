@@ -22,6 +22,8 @@ conditions on the world and are not judged.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from delta_bt.eval.tasks import MAX_SPILL_ML, ROW_LATERAL, SPACING_MAX, SPACING_MIN, stands_on
@@ -30,9 +32,51 @@ from delta_bt.eval.tasks import MAX_SPILL_ML, ROW_LATERAL, SPACING_MAX, SPACING_
 WORLD_PREDICATES = ("at", "holding", "handempty", "poured", "in-front-of", "between", "liquid-color")
 
 
+#: Most renamings of indistinguishable objects tried (4 identical objects: 24).
+MAX_RENAMINGS = 24
+
+
 def unmet(goal, sim, initial) -> list[tuple[tuple, str]]:
     """The goal atoms (sorted) that the world ``sim`` (SIMULATION ONLY) does not satisfy, each with
-    why; ``initial`` is the scene as the run started (the liquids the sources held)."""
+    why; ``initial`` is the scene as the run started (the liquids the sources held).
+
+    Objects nothing tells apart (the same type, the same liquid, at the same location when the run
+    started: two cola bottles side by side) are interchangeable: "the second cola bottle" is a
+    name for one of them, not something the robot can see, so the goal is met when it holds for
+    the objects renamed among themselves."""
+    missed = _unmet_as_named(goal, sim, initial)
+    if missed and initial is not None:
+        for renaming in _renamings(goal, initial):
+            if not _unmet_as_named({tuple(renaming.get(w, w) for w in atom) for atom in goal}, sim, initial):
+                return []
+    return missed
+
+
+def _renamings(goal, initial):
+    """Each renaming (name -> name) that permutes the goal's objects among those indistinguishable
+    from them, the identity left out; at most :data:`MAX_RENAMINGS`."""
+    named = {w for atom in goal for w in atom[1:] if w in initial.objects}
+
+    def looks(name):
+        obj = initial.objects[name]
+        return obj.type, obj.location, tuple(sorted((c, round(v, 3)) for c, v in obj.liquid.volumes.items()))
+
+    classes: dict = {}
+    for name in sorted(initial.objects):
+        classes.setdefault(looks(name), []).append(name)
+    groups = [g for g in classes.values() if len(g) > 1 and named & set(g)]
+    count = 0
+    for orders in itertools.product(*(itertools.permutations(g) for g in groups)):
+        renaming = {a: b for g, order in zip(groups, orders) for a, b in zip(g, order) if a != b}
+        if not renaming:
+            continue
+        count += 1
+        if count > MAX_RENAMINGS:
+            return
+        yield renaming
+
+
+def _unmet_as_named(goal, sim, initial) -> list[tuple[tuple, str]]:
     missed = []
     for atom in sorted(goal):
         if atom[0] not in WORLD_PREDICATES:

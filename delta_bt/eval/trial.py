@@ -29,6 +29,9 @@ class TrialSpec:
         seed: the scene variation's seed (object instances and poses); also seeds the camera.
         planner_seed: the seed of a stochastic planner (the simulated VLM).
         max_seconds: the execution budget (s).
+        instruction: what to ask (default: the scene's task instruction, the paper's, for the
+            objects variation ``seed`` draws); it names the objects of the scene as written, which
+            variation ``seed`` keeps while it draws their poses.
     """
 
     task: str
@@ -45,6 +48,7 @@ class TrialSpec:
     world: str = "kinematic"
     segmenter: str | None = None
     depth_error_scale: float = 1.0
+    instruction: str | None = None
 
 
 @dataclass(frozen=True)
@@ -153,8 +157,10 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
     setup = setup_for(spec.method, spec.ablation)
     started = time.perf_counter()
     scene_path = TASKS[spec.task]
-    scene = load_scene(scene_path, spec.seed)
-    instruction = scene.instruction()
+    # an instruction of its own names the objects of the scene as written: it is planned there and
+    # run in variation ``seed`` with those objects (their poses drawn; `run --seed`'s binding)
+    scene = load_scene(scene_path, None if spec.instruction else spec.seed)
+    instruction = spec.instruction or scene.instruction()
     backend = make_backend(spec.planner, seed=spec.planner_seed, config=spec.planner_config)
     loop = {"max_iterations": spec.max_iterations if setup.refinement else 1, "search": setup.search}
     try:

@@ -33,3 +33,12 @@ def crashing_trial(spec: TrialSpec) -> TrialRecord:
     if spec.trial == 2:
         os._exit(3)
     return scripted_trial(spec)
+
+
+def echo_instruction_trial(spec: TrialSpec) -> TrialRecord:
+    """Succeeds when the instruction it was asked names a cup; records the instruction it ran."""
+    success = "cup" in (spec.instruction or "")
+    return TrialRecord(spec.task, spec.method, spec.ablation, spec.trial, spec.seed, success,
+                       "" if success else "motion", "" if success else "plan / (pick x l)",
+                       "" if success else "scripted", spec.planner, 1, 0, 2, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5,
+                       spec.instruction or "")

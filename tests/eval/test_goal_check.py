@@ -13,9 +13,9 @@ SHELF = Location("shelf", "shelf", (0.6, 0.0), (0.3, 0.6), 0.0, 0.40)  # its dep
 COASTER = Location("coaster", "table", (0.3, -0.3), (0.1, 0.1), 0.0, 0.02)
 
 
-def _object(name, xy, location, z, upright=True, liquid=None):
-    return SimpleNamespace(name=name, T_world_object=geo.transform(t=(*xy, z)), location=location, upright=upright,
-                           liquid=SimpleNamespace(volumes=dict(liquid or {})))
+def _object(name, xy, location, z, upright=True, liquid=None, kind=None):
+    return SimpleNamespace(name=name, type=kind or name, T_world_object=geo.transform(t=(*xy, z)), location=location,
+                           upright=upright, liquid=SimpleNamespace(volumes=dict(liquid or {})))
 
 
 def _world(objects, held=None, spilled=0.0, colors=None):
@@ -91,3 +91,19 @@ def test_the_robots_bookkeeping_is_not_judged():
     world = _world([_object("beaker", (0.3, -0.3), "coaster", 0.02)])
     assert unmet({("saved", "beaker"), ("facing", "home"), ("mapped", "shelf")}, world, None) == []
     assert np.isclose(world.object("beaker").T_world_object[2, 3], 0.02)
+
+
+def test_objects_nothing_tells_apart_are_interchangeable_in_the_goal():
+    # two cola bottles side by side at the start: "the second cola bottle" moved means either moved
+    def bottle(name, xy, location, z, kind="cola_bottle"):
+        return _object(name, xy, location, z, kind=kind)
+
+    start = _start([bottle("cola", (0.3, -0.3), "coaster", 0.02), bottle("cola_2", (0.32, -0.3), "coaster", 0.02),
+                    bottle("juice", (0.28, -0.3), "coaster", 0.02, "juice_bottle")])
+    world = _world([bottle("cola", (0.62, 0.0), "shelf", 0.40), bottle("cola_2", (0.3, -0.3), "coaster", 0.02),
+                    bottle("juice", (0.28, -0.3), "coaster", 0.02, "juice_bottle")])
+    assert unmet({("at", "cola_2", "shelf")}, world, start) == []
+    assert unmet({("at", "cola", "shelf"), ("at", "cola_2", "shelf")}, world, start) == [
+        (("at", "cola_2", "shelf"), "'cola_2' is upright at coaster")]  # both were asked for
+    assert unmet({("at", "juice", "shelf")}, world, start) == [  # a juice bottle is not a cola bottle
+        (("at", "juice", "shelf"), "'juice' is upright at coaster")]

@@ -103,6 +103,27 @@ tight_shelf:
   - {say: "Pour the beaker into the juice bottle.", refuse: "the beaker is empty"}
   - {say: "Put the beaker back.", refuse: "does not hold the beaker"}
 
+  # written by a second author who had not seen the grammar (a held-out set, since looked at)
+  - {say: "Put the beaker on the coaster.", goal: ["(at beaker coaster)", "(handempty)"]}
+  - {say: "Could you move the juice bottle to the coaster please?", goal: ["(at juice_bottle coaster)", "(handempty)"]}
+  - {say: "Pick up the cola bottle.", goal: ["(holding cola_bottle)"]}
+  - {say: "Grab the glass beaker and hold it.", goal: ["(holding beaker)"]}
+  - {say: "Take the cola off the shelf and set it on the coaster.", goal: ["(at cola_bottle coaster)", "(handempty)"]}
+  - {say: "Bring the orange juice over to the coaster.", goal: ["(at juice_bottle coaster)", "(handempty)"]}
+  - {say: "Put the beaker on the coaster, then place the cola bottle in front of it.", goal: ["(at beaker coaster)", "(handempty)", "(in-front-of cola_bottle beaker)"]}
+  - {say: "Place the juice bottle in front of the beaker.", goal: ["(handempty)", "(in-front-of juice_bottle beaker)"]}
+  - {say: "Set the cola bottle between the beaker and the juice bottle.", goal: ["(between cola_bottle beaker juice_bottle)", "(handempty)"]}
+  - {say: "Can you put the juice and the cola on the coaster?", goal: ["(at cola_bottle coaster)", "(at juice_bottle coaster)", "(handempty)"]}
+  - {say: "Hold the transparent beaker for me.", goal: ["(holding beaker)"]}
+  - {say: "Transfer the cola bottle from the shelf onto the coaster, please.", goal: ["(at cola_bottle coaster)", "(handempty)"]}
+  - {say: "Please move the glass beaker onto the coaster and then put the orange juice in front of it.", goal: ["(at beaker coaster)", "(handempty)", "(in-front-of juice_bottle beaker)"]}
+  - {say: "Pick up the orange juice.", goal: ["(holding juice_bottle)"]}
+  - {say: "Place the beaker between the cola and the juice.", goal: ["(between beaker cola_bottle juice_bottle)", "(handempty)"]}
+  - {say: "Put the beaker behind the juice bottle.", refuse: "the robot cannot place things 'behind' others"}
+  - {say: "Put the milk carton on the coaster.", refuse: "no object in the scene matches 'milk carton'"}
+  - {say: "Place the beaker next to the cola bottle.", refuse: "the robot cannot place things 'next to' others"}
+  - {say: "Put the juice bottle on top of the cola bottle.", refuse: "the robot cannot put the juice bottle on or in the cola bott"}
+
 chemical_lab:
   # the paper's instruction and paraphrases of it
   - {say: "Can you make green liquid in the cylinder?", goal: *green, run: true}
@@ -207,6 +228,24 @@ chemical_lab:
   - {say: "Put the beaker under the mug.", refuse: "cannot place things 'under'"}
   - {say: "Place the mug near the cylinder.", refuse: "cannot place things 'near'"}
 
+  # written by a second author who had not seen the grammar (a held-out set, since looked at)
+  - {say: "Could you mix red and blue in the mug to make purple?", goal: ["(liquid-color mug purple)", "(poured blue_beaker mug)", "(poured red_cup mug)"]}
+  - {say: "I want orange liquid in the cylinder.", goal: ["(liquid-color cylinder orange)", "(poured red_cup cylinder)", "(poured yellow_flask cylinder)"]}
+  - {say: "Make brown in the mug.", goal: ["(liquid-color mug brown)", "(poured blue_beaker mug)", "(poured red_cup mug)", "(poured yellow_flask mug)"]}
+  - {say: "Move the mug to the staging area.", goal: ["(at mug staging_area)", "(handempty)"]}
+  - {say: "Pick up the yellow flask.", goal: ["(holding yellow_flask)"]}
+  - {say: "Put the red cup on the staging area, please.", goal: ["(at red_cup staging_area)", "(handempty)"]}
+  - {say: "Pour the yellow one into the mug.", goal: ["(poured yellow_flask mug)"]}
+  - {say: "Fill the cylinder with the red liquid.", goal: ["(poured red_cup cylinder)"]}
+  - {say: "Transfer the blue liquid into the mug and then move the mug to the staging area.", goal: ["(at mug staging_area)", "(handempty)", "(poured blue_beaker mug)"]}
+  - {say: "Set the cylinder in front of the mug.", goal: ["(handempty)", "(in-front-of cylinder mug)"]}
+  - {say: "Put the blue beaker between the cylinder and the mug.", goal: ["(between blue_beaker cylinder mug)", "(handempty)"]}
+  - {say: "Move the beaker with blue liquid and the yellow flask to the staging area.", goal: ["(at blue_beaker staging_area)", "(at yellow_flask staging_area)", "(handempty)"]}
+  - {say: "Pour the yellow flask into the cylinder, then pour the blue beaker in too.", goal: ["(poured blue_beaker cylinder)", "(poured yellow_flask cylinder)"]}
+  - {say: "Pour the green bottle into the mug.", refuse: "no object in the scene matches 'green bottle'"}
+  - {say: "Pour the red cup.", refuse: "say where to pour it, e.g. 'into the yellow flask'"}
+  - {say: "Put the flask behind the mug.", refuse: "the robot cannot place things 'behind' others"}
+
 grocery_stocking:
   # the paper's instruction and paraphrases of it
   - {say: "Arrange the bottles on the staging area to the shelf in a straight row as shown in the reference image, placing each one directly in front of the previous one.", goal: *row, run: true}
@@ -287,6 +326,20 @@ grocery_stocking:
   - {say: "Put the juice bottle from the shelf onto the staging area.", refuse: "no 'juice bottle' is at the shelf"}
   - {say: "Pour the cola bottle 2 into the glass bottle.", refuse: "the cola bottle 2 is empty"}
   - {say: "Sing a song about bottles.", refuse: "'sing' is not a verb it knows"}
+
+  # written by a second author who had not seen the grammar (a held-out set, since looked at)
+  - {say: "Stock the glass bottle on the shelf please.", goal: ["(at glass_bottle shelf)", "(handempty)"]}
+  - {say: "Arrange the juice bottle, the glass bottle and the first cola bottle in a row on the shelf.", goal: ["(at cola_bottle shelf)", "(at glass_bottle shelf)", "(at juice_bottle shelf)", "(handempty)", "(in-front-of cola_bottle glass_bottle)", "(in-front-of glass_bottle juice_bottle)"]}
+  - {say: "Could you put the juice and the glass bottle on the shelf?", goal: ["(at glass_bottle shelf)", "(at juice_bottle shelf)", "(handempty)"]}
+  - {say: "Stock all the bottles on the shelf.", goal: ["(at cola_bottle shelf)", "(at cola_bottle_2 shelf)", "(at glass_bottle shelf)", "(at juice_bottle shelf)", "(handempty)"]}
+  - {say: "Put the glass bottle in front of the juice bottle.", goal: ["(handempty)", "(in-front-of glass_bottle juice_bottle)"]}
+  - {say: "Place the juice bottle between the two cola bottles.", goal: ["(between juice_bottle cola_bottle cola_bottle_2)", "(handempty)"]}
+  - {say: "Grab the second cola.", goal: ["(holding cola_bottle_2)"]}
+  - {say: "Put the transparent bottle on the shelf and then the orange juice in front of it.", goal: ["(at glass_bottle shelf)", "(handempty)", "(in-front-of juice_bottle glass_bottle)"]}
+  - {say: "Move the orange juice to the shelf, then the glass bottle.", goal: ["(at glass_bottle shelf)", "(at juice_bottle shelf)", "(handempty)"]}
+  - {say: "Put the water bottle on the shelf.", refuse: "no object in the scene matches 'water bottle'"}
+  - {say: "Put the juice bottle next to the glass bottle.", refuse: "the robot cannot place things 'next to' others"}
+  - {say: "Can you put the juice bottle behind the glass bottle?", refuse: "the robot cannot place things 'behind' others"}
 
 demo_table:
   - {say: "Pick up the cola bottle.", goal: ["(holding demonstrated)"]}

@@ -25,6 +25,18 @@ def test_a_row_already_begun_goes_on_from_its_front():
         "(placeinfront juice_bottle cola_bottle shelf staging_area)")  # located again where it now is
 
 
+def test_a_replan_holding_the_next_bottle_places_it_in_front_of_the_last():
+    # mid-row, a place failed with the juice bottle still in the hand: the plan goes on from there
+    # (the instruction never asked to take two things at once)
+    scene = load_scene(SCENES / "grocery_stocking.yaml", 1)
+    init = _moved(problem_from_scene(scene).init, "cola_bottle", "shelf")
+    init = frozenset(a for a in init if a not in {("handempty",), ("at", "juice_bottle", "staging_area")}) | {
+        ("holding", "juice_bottle"), ("picked-from", "juice_bottle", "staging_area")}
+    plan = [str(a) for a in plan_instruction(scene.instruction(), scene, init=init).plan]
+    assert not any(a.startswith("(pick juice_bottle") for a in plan)
+    assert "(placeinfront juice_bottle cola_bottle shelf staging_area)" in plan
+
+
 def test_without_the_believed_state_the_plan_starts_from_the_scene():
     scene = load_scene(SCENES / "grocery_stocking.yaml", 1)
     plan = [str(a) for a in plan_instruction(scene.instruction(), scene).plan]

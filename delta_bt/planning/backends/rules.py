@@ -31,6 +31,7 @@ class _Draft:
         self.goal: list[Atom] = []
         init = context.problem.init
         self.held = next((a[1] for a in init if a[0] == "holding"), None)
+        self.asked = False  # whether the instruction itself took what the hand holds
         self.picked_from = {a[1]: a[2] for a in init if a[0] == "picked-from"}
 
     def _forget(self, name: str) -> None:
@@ -42,15 +43,18 @@ class _Draft:
         self.goal += [a for a in atoms if a not in self.goal]
 
     def take(self, name: str) -> None:
-        """Pick ``name`` unless the hand already holds it."""
+        """Pick ``name`` unless the hand already holds it. Two objects the instruction takes one
+        after the other without putting the first down are refused (the robot has one hand); what
+        the hand held before the instruction (a replan mid-task) is the grounded search's to put
+        down, or the replan's tail search's to skip to."""
         if self.held == name:
             return
-        if self.held is not None:
+        if self.held is not None and self.asked:
             raise PlanningError(f"the robot holds the {said(self.held)}: say where to put it before it takes "
                                 f"the {said(name)} (it has one hand)")
         self.steps.append(RawStep("Pick", (name,)))
         self.picked_from[name] = sorted(self.names.at[name])[0]
-        self.held = name
+        self.held, self.asked = name, True
         self.goal = [a for a in self.goal if a != ("handempty",)]
 
     def release(self, name: str, step: RawStep, *atoms: Atom) -> None:

@@ -248,38 +248,10 @@ def _mesh_list(args: argparse.Namespace) -> int:
     return 0
 
 
-#: bench name -> (module in delta_bt.eval, help, its options: (flag, type, default, help)); each
-#: option is passed to the module's ``run()`` under its own name.
-BENCHES = {
-    "sim": ("bench_sim", "simulator: collision check and 2 s trajectory execution",
-            (("--scene", str, None, "scene YAML (default: chemical_lab)"), ("--checks", int, 2000, None),
-             ("--executions", int, 15, None))),
-    "planning": ("bench_planning", "grounded search vs Fast Downward and pyperplan",
-                 (("--max-objects", int, 10, None),
-                  ("--repeats", int, 5, "repeats of the grounded search per problem"),
-                  ("--corpus", str, None, "instruction corpus the language front end is timed over "
-                                          "(default: tests/planning/instructions.yaml)"))),
-    "instructions": ("bench_instructions", "the instruction corpus's run: true sample on the simulated robot",
-                     (("--corpus", str, None, "instruction corpus (default: tests/planning/instructions.yaml)"),
-                      ("--seed", int, 0, "scene variation"), ("--workers", int, 2, "runs in parallel"))),
-    "motion": ("bench_motion", "global planning, IK and last-inch tracking over seeded queries",
-               (("--queries", int, 100, "seeded queries per scene"), ("--seed", int, 0, None))),
-    "perception": ("bench_perception", "depth, segmentation and 6D pose accuracy over seeded views",
-                   (("--seeds", int, 4, "seeded variations of each scene"),)),
-    "sensitivity": ("bench_sensitivity", "task success against the learned-stereo error scale (0 to 4x)",
-                    (("--trials", int, 3, "trials per task and scale"), ("--seed", int, 2000, "first scene seed"),
-                     ("--workers", int, 2, "trials run in parallel"),
-                     ("--plot-path", str, "sensitivity.png", "PNG to write"))),
-    "tick": ("bench_tick", "per-tick cost of the compiled trees against bare py_trees",
-             (("--ticks", int, 2000, None),)),
-    "demo": ("bench_demo", "demonstration parsing: time per frame, trajectory errors", (("--seed", int, 1, None),)),
-    "viewer": ("bench_viewer", "tick-rate cost of an attached live viewer against none",
-               (("--ticks", int, 200, "ticks per measured block"),)),
-}
-
-
 def _bench(args: argparse.Namespace) -> int:
     import importlib
+
+    from delta_bt.eval.benches import BENCHES
 
     module_name, _, options = BENCHES[args.bench]
     module = importlib.import_module(f"delta_bt.eval.{module_name}")
@@ -316,6 +288,8 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--seed", type=int, default=None, help="trial seed for the scene's variations (default: nominal)")
     show.add_argument("--json", action="store_true", help="print JSON")
     show.set_defaults(func=_scene_show)
+
+    from delta_bt.eval.benches import BENCHES
 
     bench = commands.add_parser("bench", help="benchmarks that print measured figures")
     bench_kinds = bench.add_subparsers(dest="kind", required=True)

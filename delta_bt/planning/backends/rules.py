@@ -34,12 +34,12 @@ class _Draft:
         self.asked = False  # whether the instruction itself took what the hand holds
         self.picked_from = {a[1]: a[2] for a in init if a[0] == "picked-from"}
 
-    def _forget(self, name: str) -> None:
+    def forget(self, name: str) -> None:
         """Drop the goal atoms that said where ``name`` is (it is moved again)."""
         self.goal = [a for a in self.goal if not (len(a) > 1 and a[1] == name and a[0] in
                                                    ("at", "holding", "in-front-of", "between"))]
 
-    def _add(self, *atoms: Atom) -> None:
+    def add(self, *atoms: Atom) -> None:
         self.goal += [a for a in atoms if a not in self.goal]
 
     def take(self, name: str) -> None:
@@ -63,8 +63,8 @@ class _Draft:
         self.take(name)
         self.steps.append(step)
         self.held = None
-        self._forget(name)
-        self._add(*atoms, ("handempty",))
+        self.forget(name)
+        self.add(*atoms, ("handempty",))
 
     def pour(self, source: str, target: str) -> None:
         for name in (source, target):
@@ -77,8 +77,8 @@ class _Draft:
         self.take(source)
         self.steps += [RawStep("Pour", (source, target)), RawStep("PlaceBack", (source,))]
         self.held = None
-        self._forget(source)
-        self._add(("poured", source, target))
+        self.forget(source)
+        self.add(("poured", source, target))
 
 
 class RulesBackend(PlannerBackend):
@@ -103,8 +103,8 @@ class RulesBackend(PlannerBackend):
         args = request.args
         if request.kind == "pick":
             draft.take(args[0])
-            draft._forget(args[0])
-            draft._add(("holding", args[0]))
+            draft.forget(args[0])
+            draft.add(("holding", args[0]))
         elif request.kind == "place":
             draft.release(args[0], RawStep("Place", args), ("at", *args))
         elif request.kind == "front":
@@ -121,7 +121,7 @@ class RulesBackend(PlannerBackend):
         elif request.kind == "make":
             for source in self._sources(draft.context, draft.names, args[0], request.colour):
                 draft.pour(source, args[0])
-            draft._add(("liquid-color", args[0], request.colour))
+            draft.add(("liquid-color", args[0], request.colour))
         else:
             self._row(draft, request)
 

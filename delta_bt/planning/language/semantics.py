@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from delta_bt.planning.language.lexicon import VERBS
+from delta_bt.planning.language.lexicon import ROWS, VERBS
 from delta_bt.planning.language.resolve import Names, said
 from delta_bt.planning.language.syntax import Clause, Item, LanguageError, Phrase, Prep
 
@@ -31,7 +31,6 @@ DEST = frozenset({"on", "onto", "in", "into", "inside", "at", "to", "back_on", "
 #: spatial relations the domain cannot express, with what to say instead
 UNSUPPORTED = {"behind": "in front of", "next_to": "in front of or between", "near": "in front of or between",
                "by": "in front of or between", "under": "on", "below": "on", "beneath": "on", "above": "on"}
-ROW = frozenset({"in_a_row", "as_shown_in_the_reference_image", "each_in_front_of_the_previous_one"})
 _CHAINING = frozenset({"arrange", "line_up", "line", "lineup", "order", "organize", "organise"})
 
 
@@ -56,7 +55,7 @@ class _Discourse:
     many: list[str] = field(default_factory=list)
     clause: list[str] = field(default_factory=list)
 
-    def said(self, names: list[str]) -> None:
+    def mention(self, names: list[str]) -> None:
         self.mentioned += names
         self.clause += names
         if len(names) > 1:
@@ -115,7 +114,7 @@ class Interpreter:
                                     self.discourse.last) for i, item in enumerate(phrase.items)]
         if len(set(found)) < len(found):
             raise LanguageError(f"'{phrase.text}' names {found[0]} more than once")
-        self.discourse.said(found)
+        self.discourse.mention(found)
         return found
 
     def _claims(self, items: tuple[Item, ...], scope: str | None) -> list[str | None]:
@@ -190,7 +189,7 @@ class Interpreter:
         if theme is None:
             raise LanguageError(f"'{said(clause.verb or '')}' what? say which object, e.g. "
                                 f"'{said(clause.verb or 'put')} the {said(self.names.items[0])}'")
-        rows = any(p.word in ROW for p in clause.preps)
+        rows = any(p.word in ROWS for p in clause.preps)
         if "arrange" in kinds or ("place" in kinds and (rows or self._several(theme))):
             return self._row(clause, theme, dests, sources, rows or (clause.verb in _CHAINING))
         if "place" in kinds:

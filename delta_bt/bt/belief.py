@@ -1,4 +1,5 @@
-"""What the robot knows when it replans (a pure function of the plan's state and its memory).
+"""What the robot knows when it replans (a pure function of the plan's state and its memory), and
+where it believes the objects it has seen stand.
 
 A plan's state changes by the effects of the actions that succeeded; a failed action may have
 changed the world all the same. Before replanning, the state is brought in line with what the robot
@@ -9,6 +10,8 @@ again before it is handled.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from delta_bt.planning.domain import Atom
 
@@ -31,3 +34,17 @@ def observed_state(state: frozenset[Atom], held: str | None, picked_at: dict[str
         atoms.add(("handempty",))
     atoms -= {a for a in atoms if a[0] == "saved" and a[1] != held}
     return frozenset(atoms)
+
+
+def believed_poses(poses: dict[str, np.ndarray], glimpses: dict[str, np.ndarray],
+                   radii: dict[str, float]) -> dict[str, np.ndarray]:
+    """Where the robot believes each object it has seen stands: its saved ``poses``, and the
+    ``glimpses`` (glasses seen from a view with a free hand, not looked for) of objects without a
+    saved pose whose footprints (``radii``, m) do not overlap a saved pose's: a glimpse is a side
+    look, and where it disagrees with an object looked for, the look is the better evidence."""
+    out = dict(poses)
+    for name, T in glimpses.items():
+        if name not in out and all(np.linalg.norm(T[:2, 3] - T_saved[:2, 3]) >= radii[name] + radii[other]
+                                   for other, T_saved in poses.items()):
+            out[name] = T
+    return out

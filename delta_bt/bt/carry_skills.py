@@ -1,4 +1,4 @@
-"""The skills with an object in the gripper: place, place back, place in front, pour.
+"""The skills with an object in the gripper: place, place back, place in front, place between, pour.
 
 A mixin of :class:`delta_bt.bt.robot_skills.RobotSkills` (its map, held object, motion runner and
 perturbation schedule): the demonstration's object trajectory, retargeted to the target pose with
@@ -14,34 +14,24 @@ from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
-from delta_bt.skills.placing import KEEP, back_spot, depth_axis, enter_under, entry_length, headroom
+from delta_bt.skill_config import POLICIES
+from delta_bt.skills import placing
 from delta_bt.skills.retarget import hand_yaw, transfer_pour, upright_over_spout
 from delta_bt.world.objects import ObjectModel, load_catalogue
 
-#: A placed object is released this far (m) above its support: touching it would be a collision, and
-#: the simulator lets objects drop from up to 15 mm.
-RELEASE_HEIGHT = 0.004
-#: A place's demonstration is aligned to come from this far (m) above the target.
-PLACE_FROM_ABOVE = 0.3
-#: Under a board, at least this much room (m) above the placed object to lower it into place.
-MIN_ROOM = 0.01
-#: The retreat after a release, as the pick's lift: (back along the tool axis, up) in m, in turn.
-RELEASE_RETREATS = ((0.12, 0.0), (0.08, 0.0), (0.08, 0.06), (0.06, 0.1), (0.04, 0.15))
-#: Looking again after a place: the object must be seen within this
-#: distance (m) of where it was left and this tilt (deg) from upright. 3 cm is about ten times the
-#: median pose error and less than any object's radius; 10 degrees is above the pose estimate's tilt
-#: error and below the 15 degrees past which an object of the catalogue falls.
-PLACE_TOLERANCE = (0.03, 10.0)
-#: Moves between views, and to a skill's last inch where they can, keep an object in the gripper
-#: this far (m) from everything: its pose in the hand is a couple of millimetres off (its estimate
-#: before the grasp), its model a reconstruction whose detail is smoothed, and validation checks
-#: states 5 mm of travel apart.
-TRANSIT_MARGIN = 0.005
+#: Each number with its unit and reason in ``config/skills.yaml``: the release height above the
+#: support (m), the least room under a board to lower into (m), the retreats after a release
+#: ((back along the tool axis, up) in m, in turn), where and how upright a placed object must be
+#: seen again (m, deg), how far a held object keeps from everything in transit (m), and the global
+#: planner's time for a place or pour (s, more on each retry).
+RELEASE_HEIGHT = POLICIES.place.release_height
+MIN_ROOM = POLICIES.place.min_room
+RELEASE_RETREATS = POLICIES.retreat.release
+PLACE_TOLERANCE = (POLICIES.place.tolerance, POLICIES.place.tolerance_deg)
+TRANSIT_MARGIN = POLICIES.carry.transit_margin
+PLANNING_S = POLICIES.carry.planning_s
 #: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
 #: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
-#: The global planner's time (s) for a place or pour, more on each retry (a place at the back of a
-#: shelf, near the arm's reach, leaves RRTConnect narrow passages).
-PLANNING_S = 1.0
 POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
                                iterations_per_waypoint=80)
 
@@ -97,26 +87,29 @@ class CarrySkills:
                                   transit_held=self._held(TRANSIT_MARGIN),
                                   target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
                                   face_base=skill == "pour", carry_tilt=self._carry_tilt(),
+                                  free_yaw=skill == "place" and obj.rotationally_symmetric,
+                                  align=skill != "place",
                                   global_config=GlobalPlannerConfig(time_budget_s=PLANNING_S * (attempt + 1)))
-        above = None
         if skill == "place":
-            # Set down from above, not from the camera's side: the view of a place near the robot
-            # would start the motion folded against the arm's own base. Under a shelf board, slide in.
-            above = T_target[:3, 3] + np.array([0.0, 0.0, PLACE_FROM_ABOVE])
+            # Set down as demonstrated about the target, whose yaw was chosen for the arm
+            # (:meth:`_surface_pose`), not aligned to come from the camera's side (``align``): the
+            # view of a place near the robot would start the motion folded against the arm's own
+            # base, and from straight above, the direction to align with is undefined (the grasp's
+            # few millimetres off the object's axis would spin it). Under a shelf board, slide in.
             W = np.einsum("ij,njk->nik", T_base_ref, T_ref_tool)
-            room = headroom(T_target[:2, 3], T_target[2, 3], obj.height, obj.footprint_radius + 0.02,
-                            self.env.fixtures) - KEEP
+            room = placing.headroom(T_target[:2, 3], T_target[2, 3], obj.height, obj.footprint_radius + 0.02,
+                                    self.env.fixtures) - placing.KEEP
             if room < float(W[:, 2, 3].max() - W[-1, 2, 3]):
                 if room < MIN_ROOM:
                     return False, f"{what}: no room above '{held}' there ({max(room, 0.0) * 1000:.0f} mm)"
-                W = enter_under(W, room, entry_length(W, T_target[:2, 3], T_target[2, 3], obj.height,
-                                                      obj.footprint_radius, self.env.fixtures))
+                entry = placing.entry_length(W, T_target[:2, 3], T_target[2, 3], obj.height, obj.footprint_radius,
+                                             self.env.fixtures)
+                W = placing.enter_under(W, room, entry)
                 T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
-                above = W[0, :3, 3]  # as reshaped: no alignment
-        plan = planner.plan(self.arm.joint_positions(), T_base_ref, T_ref_tool, approach_from=above)
+        plan = planner.plan(self.arm.joint_positions(), T_base_ref, T_ref_tool)
         self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
         if not plan.ok:
-            return False, f"{what}: {plan.reason[:300]}"
+            return False, f"{what}: {plan.reason}"
         # on the way the held container stays within its carry tilt; the last inch tilts it as demonstrated
         target = None if reference is None else (reference, T_base_ref)
         checkers = (MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target,
@@ -132,6 +125,7 @@ class CarrySkills:
         self.memory.held, self.memory.T_tool_held = None, None
         self.memory.poses[held] = T_target
         self.memory.released_at[held] = location
+        self.memory.unseen_since_release.add(held)
         return self._after_release(held, location, what)
 
     def _after_release(self, name: str, location: str, what: str) -> tuple[bool, str]:
@@ -162,6 +156,7 @@ class CarrySkills:
         tilt = np.degrees(geo.tilt_angle(T[:3, :3]))
         off = float(np.linalg.norm(T[:3, 3] - T_expected[:3, 3]))
         self.memory.poses[name] = T
+        self.memory.unseen_since_release.discard(name)
         if tilt > PLACE_TOLERANCE[1]:
             return False, f"{what}: '{name}' is seen tilted {tilt:.0f} degrees: it toppled"
         if off > PLACE_TOLERANCE[0]:
@@ -188,8 +183,8 @@ class CarrySkills:
             return self._after_release(name, location, f"place {name} on {location}")
         loc, model = self.env.locations[location], self.models[name]
         spot = np.array(loc.center)
-        if np.isfinite(headroom(spot, loc.surface_z, model.height, model.footprint_radius, self.env.fixtures)):
-            spot = back_spot(loc, model.footprint_radius)  # under a board: a shelf, filled from the back
+        if np.isfinite(placing.headroom(spot, loc.surface_z, model.height, model.footprint_radius, self.env.fixtures)):
+            spot = placing.back_spot(loc, model.footprint_radius)  # under a board: a shelf, filled from the back
         return self._object_motion("place", self._surface_pose(spot, location), attempt, True,
                                    f"place {name} on {location}", location)
 
@@ -206,14 +201,33 @@ class CarrySkills:
             return self._after_release(name, location, f"place {name} in front of {ref}")
         T_ref, loc, model = self.memory.poses[ref], self.env.locations[location], self.models[name]
         gap = self.models[ref].footprint_radius + model.footprint_radius + 0.015
-        if np.isfinite(headroom(T_ref[:2, 3], loc.surface_z, model.height, model.footprint_radius,
+        if np.isfinite(placing.headroom(T_ref[:2, 3], loc.surface_z, model.height, model.footprint_radius,
                                 self.env.fixtures)):
-            toward = -depth_axis(loc)  # on a shelf: towards its open front
+            toward = -placing.depth_axis(loc)  # on a shelf: towards its open front
         else:
             toward = -T_ref[:2, 3] / np.linalg.norm(T_ref[:2, 3])  # towards the robot
         xy = T_ref[:2, 3] + toward * gap
         return self._object_motion("place", self._surface_pose(xy, location), attempt, True,
                                    f"place {name} in front of {ref}", location)
+
+    def _placebetween(self, action, attempt):
+        name, a, b, location = action.args[0], action.args[1], action.args[2], action.args[3]
+        what = f"place {name} between {a} and {b}"
+        if self._released(name):
+            return self._after_release(name, location, what)
+        xy, why = placing.between_spot(self.memory.poses[a][:2, 3], self.models[a].footprint_radius,
+                               self.memory.poses[b][:2, 3], self.models[b].footprint_radius,
+                               self.models[name].footprint_radius)
+        if xy is None:
+            return False, f"{what}: no room for '{name}' between them: {why}"
+        if not self.env.locations[location].contains(xy):
+            return False, f"{what}: the spot between them ({xy[0]:.3f}, {xy[1]:.3f}) m is off {location}"
+        others = {other: (T[:2, 3], self.models[other].footprint_radius)
+                  for other, T in self._located().items() if other not in (name, a, b)}
+        blocking = placing.taken_by(xy, self.models[name].footprint_radius, others)
+        if blocking is not None:
+            return False, f"{what}: '{blocking}' stands where it would go, between them"
+        return self._object_motion("place", self._surface_pose(xy, location), attempt, True, what, location)
 
     def _pour(self, action, attempt):
         source, target = action.args[0], action.args[1]

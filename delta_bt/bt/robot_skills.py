@@ -8,8 +8,9 @@ into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
 * ``lookforat(l)``: add the view's point cloud to the collision map;
 * ``lookfor(o)``: LookFor (depth -> segmentation -> 6D pose); saves the pose, adds the cloud;
 * ``pick(o)``: the pick demonstration retargeted to the estimated pose (last-inch planner), grasp, lift;
-* ``place(o, l)`` / ``placeback(o)`` / ``placeinfront(o, r)``: the place demonstration's object
-  motion retargeted to the target pose with the robot's actual grasp, release, retreat;
+* ``place(o, l)`` / ``placeback(o)`` / ``placeinfront(o, r)`` / ``placebetween(o, a, b)``: the place
+  demonstration's object motion retargeted to the target pose with the robot's actual grasp,
+  release, retreat;
 * ``pour(s, d)``: the pour demonstration's object motion relative to the container;
 * ``initpose()``: back to the home configuration (holding a container: to the home pose's place,
   the container upright, :func:`delta_bt.skills.carrying.upright_tool`).
@@ -32,6 +33,7 @@ from delta_bt import geometry as geo
 from delta_bt.bt.carry_skills import TRANSIT_MARGIN, CarrySkills
 from delta_bt.bt.perception_stack import PerceptionStack
 from delta_bt.bt.robot_view import SECOND_VIEW_AGREE, RobotView
+from delta_bt.bt.skill_table import SKILLS
 from delta_bt.bt.views import LOOK_RETRY_BACK
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
@@ -40,6 +42,7 @@ from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
+from delta_bt.skill_config import POLICIES
 from delta_bt.skills.carrying import carry_tilt, upright_tool
 from delta_bt.skills.mesh_db import padded
 from delta_bt.skills.trajectory_db import TrajectoryDB
@@ -50,24 +53,16 @@ from delta_bt.world.robot_config import Robot
 from delta_bt.world.robot_state import HOME
 from delta_bt.world.scene import Environment
 
-#: Opening beyond the object's diameter when approaching a grasp (m): 4 mm each side, twice the
-#: last-inch tracking tolerance (2 mm) and ten times the median pose error. The 10 mm fingers must
-#: also fit between the object and a tight shelf's divider (12.5-19.5 mm).
-GRASP_CLEARANCE = 0.008
-#: Opening beyond the object's diameter tried first (m), where the space around it allows (the
-#: approach validated at that width): 15 mm each side lets the fingers pass a glass whose outline-
-#: based pose is off sideways by up to a centimetre (the learned segmenter's edge bleeds a few pixels
-#: on one side), where :data:`GRASP_CLEARANCE` alone would put a finger into its wall.
-GRASP_WIDE_CLEARANCE = 0.03
-#: A grasp holds the object asked for when the fingers stop within this much (m) of its width at the
-#: grasp band: the mesh database's reconstructions are a few percent off in scale (about 3 mm on a
-#: 70 mm body), and another object or a fixture between the fingers would stop them far from it.
-GRASP_WIDTH_TOLERANCE = 0.008
+#: Opening beyond the object's diameter when approaching a grasp, tried first on a glass where the
+#: space allows, and how near its width the fingers must stop (m; ``config/skills.yaml``: grasp).
+GRASP_CLEARANCE = POLICIES.grasp.clearance
+GRASP_WIDE_CLEARANCE = POLICIES.grasp.wide_clearance
+GRASP_WIDTH_TOLERANCE = POLICIES.grasp.width_tolerance
 #: Straight tool motions tried in turn, (back along the tool axis, up) in m, the first free one is
-#: made (:meth:`RobotSkills._move_away`): the lift after a grasp (as high as a shelf board above
-#: allows), then back out of a compartment when there is room.
-LIFTS = ((0.0, 0.05), (0.0, 0.03), (0.0, 0.015))
-PICK_RETREATS = ((0.12, 0.0), (0.06, 0.0))
+#: made (:meth:`RobotSkills._move_away`): the lift after a grasp, then back out of a compartment
+#: (``config/skills.yaml``: retreat).
+LIFTS = POLICIES.retreat.lifts
+PICK_RETREATS = POLICIES.retreat.pick
 
 
 def grasp_openings(diameter: float, stroke: float, transparent: bool = True) -> tuple[float, ...]:
@@ -98,6 +93,9 @@ class Memory:
     #: Glasses seen, but not looked for, from a view with nothing in the gripper (name -> pose):
     #: a later look past what the robot holds is checked against them (``RobotView._glimpse``).
     glimpses: dict[str, np.ndarray] = field(default_factory=dict)
+    #: Objects let go where they were to stand and not seen there since: their saved pose is
+    #: where the hand meant to leave them, off by the error of their pose in the hand.
+    unseen_since_release: set[str] = field(default_factory=set)
 
 
 class RobotSkills(RobotView, CarrySkills):
@@ -202,7 +200,7 @@ class RobotSkills(RobotView, CarrySkills):
                 with self.lock:
                     if cancelled.is_set():
                         return False, f"{action}: cancelled"
-                    ok, reason = getattr(self, f"_{action.name}")(action, attempt)
+                    ok, reason = getattr(self, SKILLS[action.name][0])(action, attempt)
             finally:
                 done.set()
             self.log.append(f"{action}: {'ok' if ok else reason}")
@@ -266,6 +264,7 @@ class RobotSkills(RobotView, CarrySkills):
                 self.memory.poses[name] = self._second_view(name, action.args[1], result)
         else:
             self.memory.poses[name] = result.pose
+        self.memory.unseen_since_release.discard(name)  # seen where it stands now
         return True, ""
 
     def _schedule(self, attempt: int) -> PerturbationSchedule:
@@ -288,7 +287,7 @@ class RobotSkills(RobotView, CarrySkills):
                 break
         self.last_waypoints = (T_obj @ demo, plan.waypoints)
         if not plan.ok:
-            return False, f"pick {name}: {plan.reason[:300]}"
+            return False, f"pick {name}: {plan.reason}"
         if self.arm.gripper_width() > width + 1e-4:  # a wider try opened the fingers, then failed
             self.arm.open_gripper(width)
         for trajectory, checker_map, what in ((plan.approach, self._map(without=name), "approach"),
@@ -371,4 +370,4 @@ class RobotSkills(RobotView, CarrySkills):
             if not problems:
                 return self._run(line, checker, what)
             reasons.append(problems[0].detail)
-        return False, f"{what}: no free motion: {'; '.join(reasons)[:300]}"
+        return False, f"{what}: no free motion: {'; '.join(dict.fromkeys(reasons))}"

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
+from delta_bt.bt.belief import believed_poses
 from delta_bt.bt.views import (
     NEAR_MARGIN,
     SECOND_VIEW_TURN,
@@ -68,32 +69,46 @@ GLASS_NEAR = 0.075
 SECOND_VIEW_AGREE = 0.05
 
 
+#: An object just let go stands in the map this much (m) wider until it is seen again: where it
+#: stands is where the hand meant to leave it, off by its pose in the hand (a glass's up to a
+#: centimetre, its outline-based estimate before the grasp).
+RELEASED_MARGIN = 0.01
+
+
 class RobotView:
     """The views' memory, the collision map and the camera's views (see the module docstring); mixed
     into ``RobotSkills`` (its environment, models, memory, camera, depth estimator, tool pose and
     moves)."""
 
     def _map(self, without: str | None = None):
-        """The collision map: the known fixtures, each object the robot has located as its hull (a
-        cylinder of its widest radius, where 2 cm voxels would close the gaps between bottles) and
-        voxels of the other points seen. ``without`` (a grasp's target, a pour's container) is left
-        out altogether: the planners check it as its mesh."""
+        """The collision map: the known fixtures, each object the robot has located or glimpsed
+        (:meth:`_located`) as its hull (cylinders stacked up its axis, each as wide as the object
+        over its band: :meth:`ObjectModel.stacked_hull`; where 2 cm voxels would close the gaps
+        between bottles, and a glass's depth leaves holes) and voxels of the other points seen.
+        ``without`` (a grasp's target, a pour's container) is left out altogether: the planners
+        check it as its mesh."""
         fixtures = list(self.env.fixtures.values())
         # the cloud holds no fixture's points (:meth:`_add_view`): those are in the map exactly
         cloud = self.memory.cloud if self.collision_checking else np.zeros((0, 3))
         keep = np.ones(len(cloud), bool)
         if self.memory.held is not None and len(cloud):  # where it is now, nothing else is: free space
             keep &= ~self._by_held(cloud, HELD_CLEAR)
-        for name, T in self.memory.poses.items() if self.collision_checking else ():
+        for name, T in self._located().items() if self.collision_checking else ():
             model = self.models[name]
             apart = name in (without, self.memory.held)  # not an obstacle here
             keep &= ~self._own_points(cloud, self.memory.eyes, T, model, apart)
             if not apart:
-                fixtures.append(Fixture(f"object/{name}", "cylinder", (model.footprint_radius, model.height),
-                                        T @ geo.transform(t=[0.0, 0.0, model.height / 2]), (0.6, 0.6, 0.9, 0.5),
-                                        False))
+                grow = RELEASED_MARGIN if name in self.memory.unseen_since_release else 0.0
+                fixtures += [Fixture(f"object/{name}" + (f"/{k}" if k else ""), "cylinder", (r + grow, z1 - z0),
+                                     T @ geo.transform(t=[0.0, 0.0, (z0 + z1) / 2]), (0.6, 0.6, 0.9, 0.5), False)
+                             for k, (z0, z1, r) in enumerate(model.stacked_hull())]
         self.last_map = build_map(cloud[keep], MAP_VOXEL, tuple(fixtures), min_points=MIN_VOXEL_POINTS)
         return self.last_map
+
+    def _located(self) -> dict[str, np.ndarray]:
+        """Where the robot believes each object it has seen stands (:func:`believed_poses`)."""
+        return believed_poses(self.memory.poses, self.memory.glimpses,
+                              {name: model.footprint_radius for name, model in self.models.items()})
 
     def _not_self(self, cloud: np.ndarray) -> np.ndarray:
         """The view's points without the robot's own gripper and the object it holds (the wrist

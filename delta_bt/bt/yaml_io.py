@@ -36,6 +36,7 @@ import yaml
 
 from delta_bt import config
 from delta_bt.bt.behaviours import STATE, ApplyEffects, Guard, RetryWithPerturbation, Skill
+from delta_bt.bt.skill_table import SKILLS, unskilled
 from delta_bt.errors import ConfigError
 from delta_bt.files import write_text_atomic
 from delta_bt.planning.domain import RESULT_PREDICATES, Domain
@@ -161,6 +162,9 @@ def _retry(loader: _Loader, data: dict, path: tuple):
 
 def _skill(loader: _Loader, data: dict, path: tuple):
     action = loader.action(data["action"], path + ("action",))
+    if unskilled([action.name]):
+        raise loader.error(path + ("action",), f"no robot skill carries out '{action.name}'; the actions with "
+                                               f"skills: {', '.join(sorted(SKILLS))}")
     skill = loader.skills(action)
     skill.action = action
     return skill

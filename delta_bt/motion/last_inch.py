@@ -16,12 +16,13 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
-from delta_bt.motion.corridor import lateral_shift
+from delta_bt.motion.corridor import entry_turn, lateral_shift
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.timing import simplify_path, time_parameterize
 from delta_bt.motion.tracking import Tracker, TrackingConfig, TrackingResult
 from delta_bt.motion.validate import validate
+from delta_bt.skill_config import POLICIES
 from delta_bt.skills.retarget import facing_base, facing_yaw, retarget, straighten
 from delta_bt.types import JointTrajectory
 from delta_bt.world.collision_map import CollisionMap
@@ -31,11 +32,13 @@ from delta_bt.world.robot_config import Robot
 #: Joint-space tolerance (rad) when thinning the tracked path before timing it: 0.5 mrad keeps the
 #: timed motion within about 0.5 mm of the tracked one (clearances in a tight shelf are a few mm).
 FOLLOW_SIMPLIFY = 0.0005
-#: Other sides (rad, about the object's axis from facing the base) a grasp of a symmetric object is
-#: tried from when every perturbation of the first fails.
-GRASP_TURNS = tuple(np.radians([30.0, -30.0, 60.0, -60.0]))
-#: Centring the fingers in their corridor keeps at least this (m) between an inner face and the object.
-CORRIDOR_KEEP = 0.002
+#: Other sides (rad, about the object's axis from facing the base) a grasp, a pour or a place of a
+#: symmetric object is tried from when every perturbation of the first fails; the most (rad) the
+#: walls beside a grasp's entry turn it; what centring the fingers keeps between an inner face and
+#: the object (m). Reasons in ``config/skills.yaml``: grasp.
+GRASP_TURNS = tuple(np.radians(POLICIES.grasp.turns_deg))
+ENTRY_MAX_TURN = np.radians(POLICIES.grasp.entry_max_turn_deg)
+CORRIDOR_KEEP = POLICIES.grasp.corridor_keep
 
 
 @dataclass(frozen=True)
@@ -87,8 +90,25 @@ class MotionPlan:
 
     @property
     def reason(self) -> str:
-        """Why planning failed (every attempt), or ''."""
-        return "" if self.ok else "; ".join(f"{a.offset}: {a.stage}: {a.reason}" for a in self.attempts)
+        """Why planning failed, or '': how many attempts failed at each stage, most first, each
+        with the first such attempt's reason (:func:`summarise`)."""
+        return "" if self.ok else summarise(self.attempts)
+
+
+def summarise(attempts: tuple[Attempt, ...] | list[Attempt]) -> str:
+    """One line for failed ``attempts``: "13 tries failed: 7 ik (why), 6 validate follow (why)",
+    the stages in order of how many failed there (ties: the first to fail first), each with its
+    first attempt's reason, whole."""
+    failed = [a for a in attempts if a.stage != "ok"]
+    if not failed:
+        return ""
+    stages: dict[str, list[Attempt]] = {}
+    for a in failed:
+        stages.setdefault(a.stage, []).append(a)
+    order = sorted(stages, key=lambda st: -len(stages[st]))  # stable: ties keep the first to fail first
+    parts = [f"{len(stages[st])} {st} ({stages[st][0].reason})" for st in order]
+    tries = "1 try failed" if len(failed) == 1 else f"{len(failed)} tries failed"
+    return f"{tries}: {', '.join(parts)}"
 
 
 @dataclass
@@ -122,6 +142,12 @@ class LastInchPlanner:
         carry_tilt: the most (rad) the held object may tilt from the vertical on the way to the
             last inch (a container carried with liquid); the last inch itself tilts it as
             demonstrated.
+        free_yaw: the frame's yaw about its own z is free (a place of a symmetric held object):
+            when every perturbation fails, the whole motion is tried turned about the target by
+            each of :data:`GRASP_TURNS`, as a grasp is (the hand may come from another side).
+        align: rotate the demonstration about the target to start from the current end effector
+            (the paper's alignment); ``False`` uses it as demonstrated about the target frame (a
+            place, whose frame's yaw was chosen for the arm).
     """
 
     robot: Robot
@@ -139,6 +165,8 @@ class LastInchPlanner:
     straight: float = 0.12
     straight_gap: float = 0.03
     carry_tilt: float | None = None
+    free_yaw: bool = False
+    align: bool = True
 
     def __post_init__(self) -> None:
         follow = self.follow_map if self.follow_map is not None else self.cmap
@@ -147,12 +175,25 @@ class LastInchPlanner:
         self._follow_map = follow
         self.tracker = Tracker(self.robot, follow, self.tracking_config)
 
-    def _centred(self, T_base_obj: np.ndarray, T_obj_grasp: np.ndarray) -> np.ndarray:
-        """``T_base_obj`` moved along the grasp's closing axis so that the fingers centre in their corridor."""
+    def _fingers(self) -> tuple[float, float]:
+        """A finger's thickness along the closing axis and its pads' extent along the tool x (m)."""
         gripper = self.robot.config.gripper
         links = {self.robot.model.joints[j].child for j in gripper.finger_joints}
         fingers = [s for s in self.robot.model.shapes if s.link in links and s.kind == "box"]
-        thickness = max((s.dims[1] for s in fingers), default=0.0)
+        return max((s.dims[1] for s in fingers), default=0.0), gripper.pad_width
+
+    def _entry_turn(self, T_grasp: np.ndarray) -> float:
+        """The turn (rad) about the vertical through the grasp that lays its straight entry along
+        the known walls beside it (:func:`delta_bt.motion.corridor.entry_turn`)."""
+        thickness, pad = self._fingers()
+        z = float(T_grasp[2, 3])
+        return entry_turn(T_grasp, self._follow_map.fixtures, self.width, thickness, self.straight,
+                          (z - pad / 2, z + pad / 2), ENTRY_MAX_TURN)
+
+    def _centred(self, T_base_obj: np.ndarray, T_obj_grasp: np.ndarray) -> np.ndarray:
+        """``T_base_obj`` moved along the grasp's closing axis so that the fingers centre in their corridor."""
+        gripper = self.robot.config.gripper
+        thickness, _ = self._fingers()
         T_grasp = T_base_obj @ T_obj_grasp
         z_lo, z_hi = gripper.pad_z_range
         limit = max(0.0, (self.width - 2 * self.target.footprint_radius) / 2 - CORRIDOR_KEEP)
@@ -173,18 +214,29 @@ class LastInchPlanner:
             T_current = geo.transform(T_current[:3, :3], approach_from)
         symmetric = self.target is not None and self.target.rotationally_symmetric
         # A symmetric object's yaw is free: face the demonstration towards the robot first, so
-        # that the yaw perturbations below turn the grasp about the object's axis from there.
-        if symmetric:
+        # that the yaw perturbations below turn the grasp about the object's axis from there. So
+        # is a grasp's of any object: it closes on the body, a solid of revolution for every object
+        # of the catalogue (the demonstrated object's yaw says nothing about this one's), from any
+        # side where the hand clears a handle, which the last inch checks against the mesh; and a
+        # pour's, over a round opening.
+        turnable = self.target is not None and (symmetric or self.grasp or self.face_base)
+        if turnable:
             if self.grasp or self.face_base:
                 T_base = facing_base(T_base_obj, T_obj_ee)
             else:
                 T_base = facing_yaw(T_base_obj, T_obj_ee, T_current)
         else:
             T_base = T_base_obj
-        # Every perturbation about that, then (a grasp of a symmetric object) the same grasp from
-        # other sides, unperturbed: a neighbour may stand in the way of the first.
-        sides = [(T_base, self.schedule.offsets(), True)]
-        if self.grasp and symmetric:
+        sides = []
+        if self.grasp and self.target is not None:
+            # Between walls (a compartment's dividers) the straight entry runs along them.
+            turn = self._entry_turn(T_base @ T_obj_ee[-1])
+            if turn:
+                sides.append((T_base @ geo.transform(geo.rot_z(turn)), self.schedule.offsets(), True))
+        # Every perturbation about that, then (a grasp) the same grasp from other sides,
+        # unperturbed: a neighbour may stand in the way of the first.
+        sides.append((T_base, self.schedule.offsets() if not sides else [(0.0, 0.0, 0.0, 0.0)], not sides))
+        if ((self.grasp or self.face_base) and turnable) or self.free_yaw:
             sides += [(T_base @ geo.transform(geo.rot_z(turn)), [(0.0, 0.0, 0.0, float(turn))], False)
                       for turn in GRASP_TURNS]
         tries = []
@@ -202,7 +254,7 @@ class LastInchPlanner:
                                                                        carry_tilt=self.carry_tilt)
         clear_now = transit is not None and transit.valid(q_current)
         for T_obj, offset in tries:
-            if self.face_base:  # turned to the robot already: used as demonstrated, not aligned
+            if self.face_base or not self.align:  # used as demonstrated about the target, not aligned
                 waypoints = np.einsum("ij,njk->nik", T_obj, T_obj_ee)
             else:
                 waypoints = retarget(T_obj, T_obj_ee, T_current, about_vertical=self.held is not None)

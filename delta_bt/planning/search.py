@@ -1,9 +1,10 @@
 """Grounded plan search (the paper's Algorithm 1).
 
 The skeleton is split into subtasks at placement actions. Within a subtask the key actions
-(object manipulation) are validated in order by simulating preconditions and effects; when one
-fails, a backward breadth-first search inserts connecting actions (LookFor, Face, InitPose, ...)
-and order-independent actions (PlaceBack of the held object) in front of the first failing step
+(object manipulation) are validated in order by simulating preconditions and effects, each first
+after the connecting steps the skeleton lists before it, in its order; when one fails, a backward
+breadth-first search inserts connecting actions (LookFor, Face, InitPose, ...) and
+order-independent actions (PlaceBack of the held object) in front of the first failing step
 until the sequence is executable, tracking visited plans V and the actions U used on each branch,
 and giving up after ``max_nodes`` expansions. A continuous feasibility hook (for example IK
 reachability from the motion layer) can veto a symbolically valid step and name the atoms that
@@ -163,8 +164,13 @@ class GroundedSearch:
             if not key_actions:  # a subtask of connecting actions only: keep those that apply
                 key_actions, connecting = connecting, []
             current: list[Step] = []
+            before = _connecting_before(subtask)
             for key in key_actions:
-                queue = deque([([*current, key], frozenset())])
+                # the skeleton's own connecting steps before this key action first, in its order
+                # (a LookFor of a place's reference before the pick: seen with a free hand), then
+                # the key action alone; the search inserts what either lacks
+                seeds = [[*current, *before.get(key, ()), key], [*current, key]]
+                queue = deque((seed, frozenset()) for seed in seeds)
                 visited: set[tuple[Step, ...]] = set()
                 expanded, found, last_failure, last_size, last_candidate = 0, None, None, 0, []
                 while queue:
@@ -208,6 +214,19 @@ class GroundedSearch:
         candidates = [s for s in connecting if (s, place) not in used]
         candidates += [s for s in self.relevant(failure) if (s, place) not in used and s not in candidates]
         return candidates
+
+
+def _connecting_before(subtask: list[Step]) -> dict[Step, tuple[Step, ...]]:
+    """Each key action of ``subtask`` -> the connecting steps the skeleton lists between the key
+    action before it and it."""
+    out, pending = {}, []
+    for step in subtask:
+        if step.name in KEY_ACTIONS:
+            out.setdefault(step, tuple(pending))
+            pending = []
+        else:
+            pending.append(step)
+    return out
 
 
 def _unifies(template: Atom, atom: Atom) -> bool:

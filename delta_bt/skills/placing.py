@@ -1,20 +1,25 @@
-"""A place's demonstrated motion fitted to where the object goes: under a shelf board.
+"""A place's demonstrated motion fitted to where the object goes: under a shelf board, between two.
 
 The place demonstration lowers the object from about 12 cm above its spot. On a shelf the board
 above leaves less room than that: the motion is then kept below the board, and it enters
-horizontally along the gripper's axis, the way a bottle is slid onto a shelf.
+horizontally along the gripper's axis, the way a bottle is slid onto a shelf. An object set
+between two others stands in the middle of the free stretch of the line joining them
+(:func:`between_spot`), or is refused before the arm moves when that stretch is too short.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from delta_bt.skill_config import POLICIES
 from delta_bt.world.scene import Fixture
 
-#: Horizontal entry (m) before the lowered demonstration, and the spacing of its poses.
-ENTRY, STEP = 0.10, 0.01
-#: Kept between the object's top and the board above it (m).
-KEEP = 0.01
+#: Horizontal entry (m) before the lowered demonstration, and the spacing of its poses; kept
+#: between the object's top and the board above it (m); kept between a placed object's footprint
+#: and each of its two neighbours' (m). Reasons in ``config/skills.yaml``: place.
+ENTRY, STEP = POLICIES.place.entry, POLICIES.place.entry_step
+KEEP = POLICIES.place.board_keep
+BETWEEN_KEEP = POLICIES.place.between_keep
 
 
 def headroom(xy: np.ndarray, z_bottom: float, height: float, radius: float, fixtures: dict[str, Fixture]) -> float:
@@ -83,3 +88,30 @@ def back_spot(location, radius: float, margin: float = 0.02, step: float = 0.005
             break
         best = xy
     return best
+
+
+def between_spot(xy_a: np.ndarray, radius_a: float, xy_b: np.ndarray, radius_b: float, radius: float,
+                 keep: float = BETWEEN_KEEP) -> tuple[np.ndarray | None, str]:
+    """Where (xy, m) an object of footprint ``radius`` stands between objects at ``xy_a`` and
+    ``xy_b`` (footprint radii ``radius_a``, ``radius_b``): on the segment joining their centres, in
+    the middle of the stretch where it keeps ``keep`` from both. ``(None, why)`` when that stretch
+    is empty (the two stand too close for it)."""
+    a, b = np.asarray(xy_a, dtype=float)[:2], np.asarray(xy_b, dtype=float)[:2]
+    length = float(np.linalg.norm(b - a))
+    lo, hi = radius_a + radius + keep, length - radius_b - radius - keep
+    if hi < lo:
+        need = radius_a + radius_b + 2 * (radius + keep)
+        return None, (f"{length * 1000:.0f} mm apart centre to centre, and it needs {need * 1000:.0f} mm "
+                      f"({radius * 2000:.0f} mm wide, {keep * 1000:.0f} mm kept on each side)")
+    return a + (b - a) / length * (lo + hi) / 2, ""
+
+
+def taken_by(xy: np.ndarray, radius: float, others: dict[str, tuple[np.ndarray, float]],
+             keep: float = BETWEEN_KEEP) -> str | None:
+    """The first of ``others`` (name -> (xy, footprint radius), m) standing within ``keep`` of a
+    footprint of ``radius`` at ``xy``, or None: where an object is to be set down, nothing else
+    may stand."""
+    for name, (other, r) in others.items():
+        if np.linalg.norm(np.asarray(other, dtype=float)[:2] - np.asarray(xy, dtype=float)[:2]) < radius + r + keep:
+            return name
+    return None

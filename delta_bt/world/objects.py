@@ -8,6 +8,7 @@ the cavity (if any) gives the opening and the liquid capacity.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -20,6 +21,10 @@ from delta_bt import config
 from delta_bt.errors import ConfigError, UnknownNameError
 
 _SECTIONS = 48  # facets around the axis: chord error 0.2 % of the radius
+#: A located object stands in the collision map as cylinders stacked in bands this high (m),
+#: neighbours whose radii differ by at most HULL_MERGE (m) joined: a 2 cm band keeps a bottle's
+#: shoulder and a cylinder's foot apart from the parts above them.
+HULL_STEP, HULL_MERGE = 0.02, 0.005
 
 
 @dataclass(frozen=True)
@@ -148,6 +153,31 @@ class ObjectModel:
             inside = (z_arr >= lo) & (z_arr <= hi)
             out[inside] = np.maximum(out[inside], r[k] + (z_arr[inside] - z0) * (r[k + 1] - r[k]) / (z1 - z0))
         return float(out[0]) if np.ndim(z) == 0 else out
+
+    def stacked_hull(self, step: float = HULL_STEP, merge: float = HULL_MERGE,
+                     ) -> tuple[tuple[float, float, float], ...]:
+        """The object as vertical cylinders stacked up its axis, ``(z_bottom, z_top, radius)`` in m:
+        bands ``step`` high, each as wide as the mesh over that band (the body's outer radius at
+        its ends and profile corners, a handle's vertices), neighbours within ``merge`` of each
+        other's radius joined at the larger one. A graduated cylinder is its 80 mm foot and its
+        40 mm tube, not one 80 mm column: a hand may pass its tube closely."""
+        height = self.height
+        edges = np.linspace(0.0, height, max(1, int(np.ceil(height / step))) + 1)
+        corners = self._outer[:, 1]
+        vertices = np.asarray(self.mesh.vertices)
+        radial = np.hypot(vertices[:, 0], vertices[:, 1])
+        bands = []
+        for z0, z1 in itertools.pairwise(edges):
+            samples = np.concatenate([[z0, z1], corners[(corners >= z0) & (corners <= z1)]])
+            r = float(np.max(self.outer_radius_at(samples)))
+            inside = (vertices[:, 2] >= z0 - 1e-9) & (vertices[:, 2] <= z1 + 1e-9)
+            if inside.any():
+                r = max(r, float(radial[inside].max()))
+            if bands and abs(bands[-1][2] - r) <= merge:
+                bands[-1] = (bands[-1][0], float(z1), max(bands[-1][2], r))
+            else:
+                bands.append((float(z0), float(z1), r))
+        return tuple(bands)
 
     def inner_radius_at(self, z: float | np.ndarray) -> np.ndarray | float:
         """Radius (m) of the cavity at height ``z`` (m); 0 below the floor or without a cavity."""

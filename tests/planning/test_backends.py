@@ -37,8 +37,9 @@ def test_registry_feeds_the_choices():
 @pytest.mark.parametrize(("instruction", "skeleton"), [
     ("Pick up the mug.", ["Pick(mug)"]),
     ("Put the mug on the staging area", ["Pick(mug)", "Place(mug, staging_area)"]),
-    ("Place the red cup in front of the mug.", ["Pick(red_cup)", "PlaceInFront(red_cup, mug)"]),
-    ("Put the mug between the red cup and the cylinder.", ["Pick(mug)", "PlaceBetween(mug, red_cup, cylinder)"]),
+    ("Place the red cup in front of the mug.", ["LookFor(mug)", "Pick(red_cup)", "PlaceInFront(red_cup, mug)"]),
+    ("Put the mug between the red cup and the cylinder.",
+     ["LookFor(red_cup)", "LookFor(cylinder)", "Pick(mug)", "PlaceBetween(mug, red_cup, cylinder)"]),
     ("Pour the red cup into the mug", ["Pick(red_cup)", "Pour(red_cup, mug)", "PlaceBack(red_cup)"]),
     ("please can you make green liquid in the cylinder?",
      ["Pick(blue_beaker)", "Pour(blue_beaker, cylinder)", "PlaceBack(blue_beaker)",
@@ -47,7 +48,12 @@ def test_registry_feeds_the_choices():
 def test_rules_forms(domain, lab, instruction, skeleton):
     outcome = plan_instruction(instruction, lab, domain=domain)
     assert [s.paper(domain) for s in outcome.skeleton] == skeleton
-    assert not any(s.name in ("lookfor", "face", "initpose") for s in outcome.skeleton)
+    assert not any(s.name in ("face", "initpose") for s in outcome.skeleton)
+    # a place's references are looked for before the pick, with a free hand
+    plan = [a.name for a in outcome.plan]
+    for look in (s for s in outcome.skeleton if s.name == "lookfor"):
+        assert plan.index("pick") > next(i for i, a in enumerate(outcome.plan) if a.name == "lookfor"
+                                         and a.args[0] == look.args[0])
 
 
 def test_rules_rejects_an_unknown_verb_naming_it_and_the_verbs_it_knows(domain, lab):

@@ -5,7 +5,15 @@ import numpy as np
 from test_retarget import demo_trajectory
 
 from delta_bt import geometry as geo
-from delta_bt.skills.placing import back_spot, depth_axis, enter_under, entry_length, headroom
+from delta_bt.skills.placing import (
+    back_spot,
+    between_spot,
+    depth_axis,
+    enter_under,
+    entry_length,
+    headroom,
+    taken_by,
+)
 from delta_bt.skills.retarget import facing_base, hand_yaw, straighten, transfer_pour
 from delta_bt.world.scene import Fixture, Location
 
@@ -122,3 +130,28 @@ def test_a_place_near_the_front_of_a_shelf_enters_only_as_far_as_it_must():
     assert np.isclose(near_front, 0.08)  # out from under 7 cm back (0.51 + 0.035 < 0.55), plus a step
     deep = entry_length(tool, np.array([0.8, 0.0]), 0.015, 0.2, 0.035, fixtures, longest=0.1, step=0.01)
     assert deep == 0.1
+
+
+def test_between_two_objects_is_the_middle_of_the_free_stretch_of_their_line():
+    # a (r 30 mm) at the origin, b (r 50 mm) 300 mm along +y; the placed object r 35 mm keeps 10 mm:
+    # it may stand from 30 + 35 + 10 = 75 mm to 300 - 50 - 35 - 10 = 205 mm along, the middle 140 mm.
+    xy, why = between_spot(np.array([0.0, 0.0]), 0.03, np.array([0.0, 0.3]), 0.05, 0.035, keep=0.01)
+    assert why == ""
+    np.testing.assert_allclose(xy, [0.0, 0.14], atol=1e-12)
+    # equal neighbours: the midpoint, whichever is named first
+    xy, _ = between_spot(np.array([0.4, 0.1]), 0.04, np.array([0.6, -0.1]), 0.04, 0.03)
+    np.testing.assert_allclose(xy, [0.5, 0.0], atol=1e-12)
+
+
+def test_between_two_objects_too_close_together_is_refused_with_the_room_it_needs():
+    # 150 mm apart; it needs 30 + 50 + 2 * (35 + 10) = 170 mm
+    xy, why = between_spot(np.array([0.0, 0.0]), 0.03, np.array([0.15, 0.0]), 0.05, 0.035, keep=0.01)
+    assert xy is None
+    assert why == "150 mm apart centre to centre, and it needs 170 mm (70 mm wide, 10 mm kept on each side)"
+
+
+def test_a_spot_is_taken_by_an_object_standing_within_its_keep():
+    others = {"beaker": (np.array([0.0, 0.12]), 0.035), "cola": (np.array([0.3, 0.0]), 0.033)}
+    # 35 + 35 + 10 = 80 mm: the beaker 120 mm off is clear, 79 mm off it is in the way
+    assert taken_by(np.array([0.0, 0.0]), 0.035, others, keep=0.01) is None
+    assert taken_by(np.array([0.0, 0.041]), 0.035, others, keep=0.01) == "beaker"

@@ -61,3 +61,25 @@ def test_solid_objects_have_no_opening():
                                             (0.0, 0.05)))
     assert not solid.has_opening and solid.capacity_ml == 0.0
     assert solid.mesh.is_watertight
+
+
+def test_the_stacked_hull_follows_the_profile_band_by_band(catalogue):
+    # the graduated cylinder: its 80 mm foot (up to 12 mm, inside the first 20 mm band), then
+    # its 40 mm tube up to 260 mm (the twelve bands of 20 mm joined: all 20 mm in radius)
+    bands = catalogue["graduated_cylinder"].stacked_hull(step=0.02, merge=0.005)
+    assert len(bands) == 2
+    np.testing.assert_allclose(bands[0], (0.0, 0.02, 0.04), atol=1e-9)
+    np.testing.assert_allclose(bands[1], (0.02, 0.26, 0.02), atol=1e-9)
+    # a straight beaker is one band as wide as it is
+    np.testing.assert_allclose(catalogue["beaker"].stacked_hull(), [(0.0, 0.10, 0.035)], atol=1e-9)
+    # the mug's handle widens the bands it spans, and every band covers the mesh within it
+    for name in ("mug", "cola_bottle", "wine_glass"):
+        model = catalogue[name]
+        bands = model.stacked_hull()
+        assert np.isclose(bands[0][0], 0.0) and np.isclose(bands[-1][1], model.height)
+        v = np.asarray(model.mesh.vertices)
+        for z0, z1, r in bands:
+            inside = (v[:, 2] >= z0) & (v[:, 2] <= z1)
+            assert not inside.any() or np.hypot(v[inside, 0], v[inside, 1]).max() <= r + 1e-9
+            assert model.outer_radius_at(np.linspace(z0, z1, 9)).max() <= r + 1e-9
+    assert max(r for _, _, r in catalogue["mug"].stacked_hull()) > catalogue["mug"].outer_radius_at(0.05) + 0.02

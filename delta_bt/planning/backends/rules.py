@@ -33,6 +33,15 @@ class _Draft:
         self.held = next((a[1] for a in init if a[0] == "holding"), None)
         self.asked = False  # whether the instruction itself took what the hand holds
         self.picked_from = {a[1]: a[2] for a in init if a[0] == "picked-from"}
+        self.placed: set[str] = set()  # set down by this instruction: its pose is saved then
+
+    def look(self, *names: str) -> None:
+        """Look for the reference objects ``names`` of a place before taking what goes beside
+        them: with a free hand, nothing held hides them from the eye-in-hand camera. One set down
+        earlier in the instruction is known where it was left."""
+        for name in names:
+            if name not in self.placed and name != self.held and RawStep("LookFor", (name,)) not in self.steps:
+                self.steps.append(RawStep("LookFor", (name,)))
 
     def forget(self, name: str) -> None:
         """Drop the goal atoms that said where ``name`` is (it is moved again)."""
@@ -63,6 +72,7 @@ class _Draft:
         self.take(name)
         self.steps.append(step)
         self.held = None
+        self.placed.add(name)
         self.forget(name)
         self.add(*atoms, ("handempty",))
 
@@ -108,8 +118,10 @@ class RulesBackend(PlannerBackend):
         elif request.kind == "place":
             draft.release(args[0], RawStep("Place", args), ("at", *args))
         elif request.kind == "front":
+            draft.look(args[1])
             draft.release(args[0], RawStep("PlaceInFront", args), ("in-front-of", *args))
         elif request.kind == "between":
+            draft.look(*args[1:])
             draft.release(args[0], RawStep("PlaceBetween", args), ("between", *args))
         elif request.kind == "back":
             if draft.held != args[0]:

@@ -202,7 +202,7 @@ class CarrySkills:
         T_ref, loc, model = self.memory.poses[ref], self.env.locations[location], self.models[name]
         gap = self.models[ref].footprint_radius + model.footprint_radius + 0.015
         if np.isfinite(placing.headroom(T_ref[:2, 3], loc.surface_z, model.height, model.footprint_radius,
-                                self.env.fixtures)):
+                                        self.env.fixtures)):
             toward = -placing.depth_axis(loc)  # on a shelf: towards its open front
         else:
             toward = -T_ref[:2, 3] / np.linalg.norm(T_ref[:2, 3])  # towards the robot
@@ -216,8 +216,8 @@ class CarrySkills:
         if self._released(name):
             return self._after_release(name, location, what)
         xy, why = placing.between_spot(self.memory.poses[a][:2, 3], self.models[a].footprint_radius,
-                               self.memory.poses[b][:2, 3], self.models[b].footprint_radius,
-                               self.models[name].footprint_radius)
+                                       self.memory.poses[b][:2, 3], self.models[b].footprint_radius,
+                                       self.models[name].footprint_radius)
         if xy is None:
             return False, f"{what}: no room for '{name}' between them: {why}"
         if not self.env.locations[location].contains(xy):

@@ -1,6 +1,7 @@
 """The ``delta-bt`` command line: a thin layer over the library.
 
-Exit codes: 0 success, 1 a task or check that ran and failed, 2 bad input.
+Exit codes: 0 success, 1 a task or check that ran and failed, 2 bad input, 3 an internal error
+(its traceback in a crash report file), 130 / 143 a run stopped by Ctrl-C / SIGTERM.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from delta_bt.arguments import OneLineParser, natural, output_file, positive, scale, seconds
 from delta_bt.errors import ConfigError, DeltaBTError
 from delta_bt.viz import options as viz_options
 
@@ -130,45 +132,9 @@ def _compile(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from delta_bt.bt.executive import run_tree
-    from delta_bt.bt.snapshot import append_task_check, task_check_record
-    from delta_bt.eval.outcome import run_failure
-    from delta_bt.eval.session import OpenedWorld
+    from delta_bt.eval.run_command import run_command
 
-    shown = [""]
-
-    def show(executive) -> None:  # the running action, redrawn in place (a line each when not a terminal)
-        running = [n.name for n in executive.iterate() if n.status.name == "RUNNING" and not n.children]
-        label = running[0][:70] if running else ""
-        if args.json or not label or label == shown[0]:
-            return
-        shown[0] = label
-        end = "" if sys.stderr.isatty() else "\n"
-        print(f"\r{label:<70}" if end == "" else label, end=end, file=sys.stderr, flush=True)
-
-    from delta_bt.viz.commands import watching
-
-    world = OpenedWorld(args.world)
-    perception = {"depth": args.depth, "segmenter": args.segmenter, "pose": args.pose, "meshes": args.meshes}
-    with watching(args, world) as observer:
-        result = run_tree(args.tree, args.seed, progress=None if args.tui else show, log_path=args.log,
-                          observer=observer, perception=perception, world=world, oracles=world.oracles)
-        failure = run_failure(result, world.truth)
-        done = failure is None
-        if observer is not None:  # the viewer's badge shows the command's verdict, not only the tree's
-            observer.verdict(task_check_record(done, failure))
-    report = {"success": done, "task": result.scene.spec.task.family if result.scene.spec.task else None,
-              "seed": args.seed, "failure": failure, "duration_s": round(result.seconds, 2),
-              "replans": result.replans, "ticks": result.ticks}
-    if args.log:
-        append_task_check(args.log, done, failure)
-    if args.json:
-        print(json.dumps(report))
-    else:
-        if sys.stderr.isatty():
-            print(file=sys.stderr)
-        print("SUCCESS" if done else f"FAILED at {failure['node']}: {failure['reason']}")
-    return 0 if done else 1
+    return run_command(args)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -218,17 +184,28 @@ def _demo_record(args: argparse.Namespace) -> int:
 def _demo_parse(args: argparse.Namespace) -> int:
     from delta_bt.skills.demo_parse import ParseConfig, parse_demonstration
     from delta_bt.skills.trajectory_db import DEFAULT_DB, TrajectoryDB, entry_from_parse
+    from delta_bt.user_data import trajectory_db
 
+    db_path = Path(args.db) if args.db else trajectory_db()
+    if db_path.is_dir():
+        raise ConfigError(f"{db_path} is a folder; give a database file, e.g. {db_path / 'trajectories.json'}",
+                          key="--db")
     parsed = parse_demonstration(args.dir, ParseConfig(depth=args.depth), progress=_progress(f"parsing {args.dir}"))
     if parsed.skill != args.skill:
         raise ConfigError(f"the demonstration is of '{parsed.skill}', not '{args.skill}'", source=args.dir,
                           key="skill")
-    db_path = Path(args.db) if args.db else DEFAULT_DB
-    db = TrajectoryDB.load(db_path) if db_path.is_file() else TrajectoryDB()
+    # Without --db the user's own database (started from the shipped one): the installed package's
+    # files are read-only defaults.
+    if db_path.is_file():
+        db = TrajectoryDB.load(db_path)
+    else:  # a new --db starts empty; the user's own database starts as the shipped one
+        db = TrajectoryDB() if args.db else TrajectoryDB.load(DEFAULT_DB)
     db.put(entry_from_parse(parsed, str(args.dir)))
     db.save(db_path)
+    used = "" if args.db else (" (trees naming `trajectories: default` now use it; delete it to go back to the "
+                               "shipped one)")
     print(f"{parsed.skill}: {len(parsed.object_poses)} frames, {len(parsed.times)} waypoints "
-          f"(every 2 cm or 5 deg, smoothed) in the {parsed.reference} frame; saved to {db_path}")
+          f"(every 2 cm or 5 deg, smoothed) in the {parsed.reference} frame; saved to {db_path}{used}")
     return 0
 
 
@@ -265,12 +242,6 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _scripted_task(args: argparse.Namespace) -> int:
-    from delta_bt.eval import scripted_task
-
-    return scripted_task.main(args.seed)
-
-
 def _planner_names() -> list[str]:
     from delta_bt.planning.backends import BACKENDS
 
@@ -279,13 +250,18 @@ def _planner_names() -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``delta-bt``."""
-    parser = argparse.ArgumentParser(prog="delta-bt", description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog="delta-bt", description="delta-bt: language-guided manipulation as behaviour trees "
+                           "(DeLTa); exit 0 success, 1 a task that failed, 2 bad input, 3 an internal error")
+    from delta_bt import __version__
+
+    parser.add_argument("--version", action="version", version=f"delta-bt {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
     scene = commands.add_parser("scene", help="inspect scene files").add_subparsers(dest="action", required=True)
     show = scene.add_parser("show", help="print a scene's objects, poses, materials, liquids and locations")
     show.add_argument("scene", help="scene YAML file, e.g. config/scenes/chemical_lab.yaml")
-    show.add_argument("--seed", type=int, default=None, help="trial seed for the scene's variations (default: nominal)")
+    show.add_argument("--seed", type=natural, default=None,
+                      help="trial seed for the scene's variations (default: nominal)")
     show.add_argument("--json", action="store_true", help="print JSON")
     show.set_defaults(func=_scene_show)
 
@@ -296,18 +272,19 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (_, text, options) in BENCHES.items():
         kind = bench_kinds.add_parser(name, help=text)
         for flag, kind_type, default, flag_help in options:
-            kind.add_argument(flag, type=kind_type, default=default, help=flag_help)
+            checked = {int: natural, float: seconds}.get(kind_type, kind_type)  # no bench option is negative
+            kind.add_argument(flag, type=checked, default=default, help=flag_help)
         kind.add_argument("--json", action="store_true", help="print one JSON object")
         kind.set_defaults(func=_bench, bench=name)
 
     plan = commands.add_parser("plan", help="turn an instruction into a grounded plan")
     plan.add_argument("instruction", help='e.g. "Can you make green liquid in the cylinder?"')
     plan.add_argument("--scene", required=True, help="scene YAML file")
-    plan.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
+    plan.add_argument("--seed", type=natural, default=None, help="trial seed of the scene (default: nominal)")
     plan.add_argument("--planner", default="rules", choices=sorted(_planner_names()), help="planner backend")
     plan.add_argument("--planner-config", default=None, help="planners YAML (default config/planners.yaml)")
     plan.add_argument("--replay", default=None, help="recorded replies (JSON Lines) for --planner replay")
-    plan.add_argument("--max-iterations", type=int, default=10, help="refinement iterations (default 10)")
+    plan.add_argument("--max-iterations", type=positive, default=10, help="refinement iterations (default 10)")
     plan.add_argument("--domain", default=None, help="PDDL domain (default domains/delta.pddl)")
     plan.add_argument("--pddl-out", default=None, help="folder to write domain.pddl, problem.pddl, plan.pddl")
     plan.add_argument("--explain", action="store_true", help="on failure, show the failing action and state")
@@ -315,21 +292,25 @@ def build_parser() -> argparse.ArgumentParser:
     plan.set_defaults(func=_plan)
 
     comp = commands.add_parser("compile", help="compile an instruction into a behaviour tree (YAML)")
-    comp.add_argument("instruction")
-    comp.add_argument("--scene", required=True)
-    comp.add_argument("--seed", type=int, default=None)
-    comp.add_argument("--planner", default="rules", choices=sorted(_planner_names()))
-    comp.add_argument("--planner-config", default=None)
-    comp.add_argument("--replay", default=None)
-    comp.add_argument("--retries", type=int, default=3, help="attempts per action (with pose perturbations)")
+    comp.add_argument("instruction", help='what to do, e.g. "Can you make green liquid in the cylinder?"')
+    comp.add_argument("--scene", required=True, help="scene YAML file, e.g. config/scenes/chemical_lab.yaml")
+    comp.add_argument("--seed", type=natural, default=None,
+                      help="scene variation planned in and recorded in the tree (default: nominal)")
+    comp.add_argument("--planner", default="rules", choices=sorted(_planner_names()),
+                      help="planner backend (default rules: the offline parser)")
+    comp.add_argument("--planner-config", default=None, help="planners YAML (default config/planners.yaml)")
+    comp.add_argument("--replay", default=None, help="recorded replies (JSON Lines) for --planner replay")
+    comp.add_argument("--retries", type=positive, default=3, help="attempts per action (with pose perturbations)")
     comp.add_argument("-o", "--output", default=None, help="tree file to write (default: print it)")
     comp.set_defaults(func=_compile)
 
     runp = commands.add_parser("run", help="run a tree file on a world's robot (default: the kinematic simulator)")
-    runp.add_argument("tree")
-    runp.add_argument("--seed", type=int, default=None, help="scene variation (default: the tree's)")
-    runp.add_argument("--log", default=None, help="JSON Lines execution log to write")
+    runp.add_argument("tree", help="tree file (delta-bt compile -o writes one), e.g. trees/tight_shelf.yaml")
+    runp.add_argument("--seed", type=natural, default=None, help="scene variation (default: the tree's)")
+    runp.add_argument("--log", type=output_file, default=None, help="JSON Lines execution log to write")
     runp.add_argument("--json", action="store_true", help="print one JSON object")
+    runp.add_argument("--real-time", action="store_true",
+                      help="a simulated arm moves at its trajectories' own speed (default: as fast as computed)")
     from delta_bt.eval.session import add_world_options
 
     add_world_options(runp)
@@ -344,40 +325,39 @@ def build_parser() -> argparse.ArgumentParser:
     why = commands.add_parser("explain", help="replay a written plan and show where it breaks")
     why.add_argument("plan", help="a text file with one action per line, e.g. 1. Pick(cola)")
     why.add_argument("--scene", required=True, help="scene YAML file")
-    why.add_argument("--seed", type=int, default=None)
+    why.add_argument("--seed", type=natural, default=None, help="scene variation (default: nominal)")
     why.add_argument("--json", action="store_true", help="print JSON")
     why.set_defaults(func=_explain)
 
     demo = commands.add_parser("demo", help="record and parse skill demonstrations").add_subparsers(
         dest="action", required=True)
     rec = demo.add_parser("record", help="record a simulated human demonstration")
-    rec.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
+    rec.add_argument("--skill", required=True, choices=["pick", "place", "pour"], help="the skill demonstrated")
     rec.add_argument("--object", required=True, help="catalogue object, e.g. cola_bottle")
     rec.add_argument("--out", required=True, help="folder to write")
-    rec.add_argument("--seed", type=int, default=0)
+    rec.add_argument("--seed", type=natural, default=0, help="seed of the simulated hand's variation")
     rec.set_defaults(func=_demo_record)
     parse = demo.add_parser("parse", help="parse a demonstration folder into the trajectory database")
     parse.add_argument("dir", help="demonstration folder")
-    parse.add_argument("--skill", required=True, choices=["pick", "place", "pour"])
-    parse.add_argument("--db", default=None, help="trajectory database file (default: the shipped one)")
+    parse.add_argument("--skill", required=True, choices=["pick", "place", "pour"],
+                       help="the skill the demonstration shows (checked against the recording)")
+    parse.add_argument("--db", default=None, help="trajectory database file to add to (default: the user data "
+                       "folder's trajectories.json, $DELTA_BT_DATA or ~/.local/share/delta-bt; never the shipped one)")
     parse.add_argument("--depth", default="sim_learned_stereo", help="depth estimator (default: the "
                        "learned-stereo stand-in; auto: the recorded depth, else sgbm)")
     parse.set_defaults(func=_demo_parse)
 
     mesh = commands.add_parser("mesh", help="the mesh database").add_subparsers(dest="action", required=True)
     add = mesh.add_parser("add", help="canonicalise a mesh file (OBJ/STL/PLY/GLB) and add it")
-    add.add_argument("file")
-    add.add_argument("--name", required=True)
-    add.add_argument("--category", required=True)
-    add.add_argument("--material", default="opaque", choices=["opaque", "transparent"])
-    add.add_argument("--scale", type=float, default=1.0, help="metres per file unit (0.001 for millimetres)")
+    add.add_argument("file", help="mesh file: OBJ, STL, PLY or GLB")
+    add.add_argument("--name", required=True, help="the mesh's name in the database")
+    add.add_argument("--category", required=True, help="its category, e.g. bottle, beaker, cup")
+    add.add_argument("--material", default="opaque", choices=["opaque", "transparent"], help="default opaque")
+    add.add_argument("--scale", type=scale, default=1.0, help="metres per file unit (0.001 for millimetres)")
     add.add_argument("--up", default="z", choices=["x", "y", "z"], help="the file's up axis")
     add.set_defaults(func=_mesh_add)
     mesh.add_parser("list", help="list the meshes").set_defaults(func=_mesh_list)
 
-    scripted = commands.add_parser("scripted-task", help="run a hand-scripted chemical-lab task in the simulator")
-    scripted.add_argument("--seed", type=int, default=None, help="trial seed of the scene (default: nominal)")
-    scripted.set_defaults(func=_scripted_task)
     from delta_bt.eval.cli_eval import add_parser as add_eval  # the eval command lives with the evaluation
     from delta_bt.eval.train_stereo import add_parser as add_train_stereo
 
@@ -388,8 +368,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``delta-bt`` console script."""
-    args = build_parser().parse_args(argv)
     try:
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as exc:  # argparse's own exit (bad arguments: its one line; --help, --version)
+            return exc.code if isinstance(exc.code, int) else 0
         return args.func(args)
     except DeltaBTError as exc:
         print(f"delta-bt: error: {exc}", file=sys.stderr)
@@ -397,6 +380,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("delta-bt: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: one line here, the traceback in a crash report
+        from delta_bt.crash import report_crash
+
+        print(report_crash(exc, sys.argv if argv is None else ["delta-bt", *argv]), file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

@@ -18,6 +18,9 @@ class ConfigError(DeltaBTError):
         self.source = source
         self.key = key
         self.line = line
+        if source is None and key and key.startswith("-"):  # a command-line argument, not a file's key
+            super().__init__(f"argument {key}: {message}")
+            return
         where = source or "<config>"
         if line is not None:
             where += f":{line}"
@@ -57,3 +60,7 @@ class PlanningError(DeltaBTError):
 
 class DomainError(PlanningError):
     """The PDDL domain file is missing, malformed or outside what delta-bt's planner handles."""
+
+
+class CancelledError(DeltaBTError):
+    """Work stopped because it was cancelled (a halted tree, Ctrl-C, SIGTERM)."""

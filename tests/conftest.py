@@ -36,3 +36,20 @@ def write_scene(tmp_path: Path):
         return path
 
     return write
+
+
+@pytest.fixture(autouse=True, scope="session")
+def user_data_folder(tmp_path_factory):
+    """Every test's user data (parsed demonstrations, added meshes) goes to a temporary folder, never
+    to the home folder of the machine running the tests."""
+    import os
+
+    from delta_bt.user_data import ENVIRONMENT
+
+    previous = os.environ.get(ENVIRONMENT)
+    os.environ[ENVIRONMENT] = str(tmp_path_factory.mktemp("user_data"))
+    yield
+    if previous is None:
+        os.environ.pop(ENVIRONMENT, None)
+    else:
+        os.environ[ENVIRONMENT] = previous

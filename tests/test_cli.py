@@ -53,7 +53,4 @@ def test_bench_sim_prints_measured_figures(capsys, flag):
         assert "median" in out and " us " in out and " ms " in out
 
 
-def test_demo_runs_the_whole_scripted_task(capsys):
-    assert main(["scripted-task"]) == 0
-    out = capsys.readouterr().out
-    assert "green" in out and out.strip().endswith("SUCCESS")
+

@@ -89,10 +89,15 @@ def test_a_run_uses_nothing_but_the_interfaces_and_logs_no_truth(tmp_path):
             for v in value:
                 yield from keys(v)
 
-    for line in lines[1:]:
+    from delta_bt.viz.replay import RunLog
+
+    replay = RunLog(log)
+    snapshots, end = [replay.snapshot(i) for i in range(len(replay))], lines[-1]
+    for line in snapshots:
         assert not TRUTH_KEYS & set(keys(line.get("scene") or {})), line["scene"].keys()
         assert set(line["blackboard"]["data"]) <= {"/plan/state", "/motion/attempt"}
-    assert lines[-1]["scene"]["held"] == "beaker"  # what the robot believes it holds
+    assert snapshots[-1]["scene"]["held"] == "beaker"  # what the robot believes it holds
+    assert end["event"] == "end" and end["outcome"] == "success" and "task_check" not in end  # nobody judged it
 
 
 def test_the_default_stack_reads_no_truth_and_the_log_says_which_it_used(tmp_path, capsys):

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 
 import py_trees
 from py_trees.common import Access, Status
 
+from delta_bt.cancel import CancelToken
 from delta_bt.planning.domain import ActionSchema, atom_text, substitute
 from delta_bt.types import GroundAction
 
@@ -84,26 +85,27 @@ class ApplyEffects(Declared):
 class Skill(Declared):
     """A leaf whose work (perception, planning, motion) runs off the tick thread.
 
-    ``work(cancelled)`` returns ``(ok, reason)``; it should return early once ``cancelled`` is set.
+    ``work(cancelled, attempt)`` returns ``(ok, reason)``; ``cancelled`` is a
+    :class:`delta_bt.cancel.CancelToken` that :meth:`terminate` sets when the leaf is halted, and the
+    work should return early once it is set (the robot skills stop the arm at once).
     ``update`` returns RUNNING until the work is done, so a tick never blocks on it.
     """
 
     reads = (ATTEMPT,)
 
-    def __init__(self, name: str, work: Callable[[threading.Event, int], tuple[bool, str]]) -> None:
+    def __init__(self, name: str, work: Callable[[CancelToken, int], tuple[bool, str]]) -> None:
         super().__init__(name)
         self.work = work
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
         self._future: Future | None = None
-        self._cancel = threading.Event()
+        self._cancel = CancelToken()
         self._running = False
         self.terminations = 0
 
     def initialise(self) -> None:
         self._running = True
-        self._cancel = threading.Event()
+        self._cancel = CancelToken()
         attempt = self.board.get(ATTEMPT) if self.board.exists(ATTEMPT) else 0
-        self._future = self._pool.submit(self.work, self._cancel, attempt)
+        self._future = _in_thread(self.name, self.work, self._cancel, attempt)
 
     def update(self) -> Status:
         if not self._future.done():
@@ -123,6 +125,22 @@ class Skill(Declared):
         self.terminations += 1
         if new_status == Status.INVALID:  # interrupted: stop the work (and with it any motion)
             self._cancel.set()
+
+
+def _in_thread(name: str, work: Callable, *args) -> Future:
+    """``work(*args)`` in a new daemon thread: a halted skill that is still computing (its motion
+    already stopped, its commands refused) never keeps the process from exiting."""
+    future: Future = Future()
+    future.set_running_or_notify_cancel()
+
+    def run() -> None:
+        try:
+            future.set_result(work(*args))
+        except BaseException as exc:  # handed to update(), which reports it as the leaf's failure
+            future.set_exception(exc)
+
+    threading.Thread(target=run, name=name, daemon=True).start()
+    return future
 
 
 class RetryWithPerturbation(py_trees.decorators.Retry):

@@ -87,7 +87,7 @@ class CarrySkills:
                                   transit_held=self._held(TRANSIT_MARGIN),
                                   target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
                                   face_base=skill == "pour", carry_tilt=self._carry_tilt(),
-                                  free_yaw=skill == "place" and obj.rotationally_symmetric,
+                                  free_yaw=skill == "place" and obj.rotationally_symmetric, cancel=self.cancel,
                                   align=skill != "place",
                                   global_config=GlobalPlannerConfig(time_budget_s=PLANNING_S * (attempt + 1)))
         if skill == "place":
@@ -108,6 +108,7 @@ class CarrySkills:
                 T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
         plan = planner.plan(self.arm.joint_positions(), T_base_ref, T_ref_tool)
         self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
+        self._note_contact(plan)
         if not plan.ok:
             return False, f"{what}: {plan.reason}"
         # on the way the held container stays within its carry tilt; the last inch tilts it as demonstrated

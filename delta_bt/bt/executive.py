@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,14 +22,19 @@ from delta_bt.bt import yaml_io
 from delta_bt.bt.behaviours import STATE, Skill, check_keys
 from delta_bt.bt.belief import observed_state
 from delta_bt.bt.compiler import compile_plan
+from delta_bt.bt.log_codec import SnapshotWriter
 from delta_bt.bt.perception_stack import PerceptionSpec, build_stack
 from delta_bt.bt.replan import ReplanningExecutive
 from delta_bt.bt.robot_skills import RobotSkills
+from delta_bt.bt.run_end import Halt, end_record, halt
 from delta_bt.bt.snapshot import Snapshotter, log_header
+from delta_bt.cancel import StopRequest
 from delta_bt.errors import ConfigError, PlanningError
 from delta_bt.planning.domain import load_domain
 from delta_bt.planning.problem import problem_from_scene
 from delta_bt.planning.refine import plan_instruction
+from delta_bt.skills.trajectory_db import TrajectoryDB, run_default
+from delta_bt.user_data import resolve
 from delta_bt.world.backends import DEFAULT_WORLD, open_world
 from delta_bt.world.interfaces import World
 from delta_bt.world.robot_state import RobotState
@@ -51,6 +57,7 @@ class RunResult:
     replans: int = 0
     failed_leaf: str = ""  # "path / to / leaf: feedback" of the last failure
     goal: frozenset = frozenset()  # the instruction's goal atoms, as the tree file records them
+    halted: Halt | None = None  # how the run was halted (a stop request, Ctrl-C), if it was
 
 
 def _robot_state(atoms: frozenset) -> RobotState:
@@ -80,8 +87,20 @@ def _check_objects(scene, path: str | Path) -> None:
         raise ConfigError(
             f"the tree was compiled for {', '.join(missing)}, which the {variation} of scene {scene.name} "
             f"does not hold (it holds {', '.join(sorted(scene.objects))}); compile a tree for it: "
-            f"delta-bt compile \"{instruction}\" --scene {scene.source} --seed {scene.seed}",
+            f"delta-bt compile \"{instruction}\" --scene {scene.source}"
+            + (f" --seed {scene.seed}" if scene.seed is not None else ""),
             source=str(path), key=f"blackboard.{STATE}")
+
+
+def _trajectories(header: dict, path: str | Path) -> Path:
+    """The trajectory database a tree file names (``databases: {trajectories: default | PATH}``):
+    ``default`` (or none named) is :func:`delta_bt.skills.trajectory_db.run_default`; a path is
+    resolved against the tree file's folder, then the project's root."""
+    databases = header.get("databases") or {}
+    named = databases.get("trajectories", "default") if isinstance(databases, dict) else "default"
+    if named in (None, "default"):
+        return run_default()
+    return resolve(str(named), path, "databases.trajectories")
 
 
 def _default_world(scene: Scene, seed: int | None) -> World:
@@ -91,34 +110,50 @@ def _default_world(scene: Scene, seed: int | None) -> World:
 def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600.0, progress=None,
              log_path: str | Path | None = None, perception: dict | None = None,
              collision_checking: bool = True, observer=None, replan_options: dict | None = None,
-             world=None, oracles=None) -> RunResult:
+             world=None, oracles=None, stop: StopRequest | None = None,
+             judge: Callable[[RunResult], dict | None] | None = None) -> RunResult:
     """Run the tree file at ``path`` in a world of its scene (variation ``seed``).
 
     ``world(scene, seed) -> World`` opens the world (default: the default backend of
     ``config/worlds.yaml``, its truth dropped); ``oracles() -> {stage: built stage}``, called once
     the world is open, supplies the simulation-only perception stages ``perception`` may name.
     With ``log_path``, the log starts with a header line and every tick appends a snapshot line
-    (:mod:`delta_bt.bt.snapshot`; the schema is in the README, "Watching a run"), flushed as it goes
-    so an interrupted run leaves a valid log. ``perception`` (stage -> name, ``None`` values ignored)
+    (:mod:`delta_bt.bt.snapshot`; the schema is in the README, "Watching a run"), as a keyframe or a
+    patch of the previous one (:mod:`delta_bt.bt.log_codec`), flushed as it goes so an interrupted
+    run leaves a valid log. ``perception`` (stage -> name, ``None`` values ignored)
     overrides the tree file's ``perception`` block, whose stages left out take
     :class:`PerceptionSpec`'s defaults (the stand-ins); ``collision_checking=False`` plans without the
     perceived point cloud (baselines and ablations). ``observer(executive, skills, state, tick)``
     is called after every tick (a viewer); it must return quickly. ``replan_options`` are the
     keyword arguments of :func:`plan_instruction` for replanning (``planner``, ``max_iterations``,
     ``search``; default: the rules planner with the grounded search).
+
+    ``stop`` (a :class:`delta_bt.cancel.StopRequest`, set by a signal handler or another thread)
+    halts the run: the arm is frozen at once (a running motion ends at its next state), the tree is
+    stopped at the next tick, and the result's ``halted`` says where the arm stopped and how long
+    it took. Every log ends with an ``end`` record (:mod:`delta_bt.bt.run_end`); ``judge(result)``
+    (a finished, not halted, run) gives the task check it carries.
     """
     doc = config.read_yaml(path)
     header = doc.data
-    if not isinstance(header, dict) or "scene" not in header:
-        raise ConfigError("a tree file names its scene", source=str(path), key="scene")
+    written = "a tree file is what `delta-bt compile INSTRUCTION --scene SCENE -o TREE.yaml` writes"
+    if header is None:
+        raise ConfigError(f"the file is empty; {written}", source=str(path))
+    if not isinstance(header, dict):
+        raise ConfigError(f"expected a mapping (format, instruction, scene, tree, ...); {written}", source=str(path))
+    if "scene" not in header:
+        raise ConfigError(f"missing: a tree file names its scene file, e.g. scene: config/scenes/tight_shelf.yaml; "
+                          f"{written}", source=str(path), key="scene")
     chosen = {**yaml_io.perception_block(doc), **{k: v for k, v in (perception or {}).items() if v is not None}}
     spec = PerceptionSpec(**chosen)
     seed = seed if seed is not None else header.get("seed")
-    scene = load_scene(header["scene"], seed, objects=_named(header))
+    scene = load_scene(resolve(str(header["scene"]), path, "scene"), seed, objects=_named(header))
+    trajectories = _trajectories(header, path)
     domain = load_domain()
     opened = (world or _default_world)(scene, seed)
     stack = build_stack(spec, scene.environment(), oracles() if oracles is not None else None, seed=seed or 0)
-    skills = RobotSkills(opened, scene.environment(), stack, collision_checking=collision_checking)
+    skills = RobotSkills(opened, scene.environment(), stack, db=TrajectoryDB.load(trajectories),
+                         collision_checking=collision_checking)
 
     def factory(action):
         return Skill(f"skill {action}", skills.work(action))
@@ -154,14 +189,19 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
     started, ticks = time.perf_counter(), 0
     log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115 (closed below)
     snapshots = Snapshotter(skills)
+    writer = SnapshotWriter(log) if log is not None else None
     if log is not None:
-        log.write(json.dumps(log_header(path, instruction, scene, skills.robot, opened.backend, stack)) + "\n")
+        log.write(json.dumps(log_header(path, instruction, scene, skills.robot, opened.backend, stack)
+                             | {"trajectories": str(trajectories)}) + "\n")
+    halted = None
+    if stop is not None:
+        stop.on_cancel(skills.arm.freeze)  # the arm stops at once, wherever the tick loop is
     try:
-        while time.perf_counter() - started < max_seconds:
+        while time.perf_counter() - started < max_seconds and not (stop is not None and stop.is_set()):
             executive.tick_once()
             ticks += 1
             if log is not None:
-                log.write(json.dumps(snapshots.take(executive, ticks, time.perf_counter() - started)) + "\n")
+                writer.write(snapshots.take(executive, ticks, time.perf_counter() - started))
                 log.flush()
             if progress is not None:
                 progress(executive)
@@ -169,13 +209,39 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
                 observer(executive, skills, board.get(STATE), ticks)
             if executive.status != Status.RUNNING:
                 break
-            time.sleep(TICK_PERIOD)
-    except KeyboardInterrupt:
-        executive.stop(Status.INVALID)  # halts the running leaf: its skill is cancelled
+            if stop is not None:
+                stop.wait(TICK_PERIOD)
+            else:
+                time.sleep(TICK_PERIOD)
+        if stop is not None and stop.is_set() and executive.status in (Status.RUNNING, Status.INVALID):
+            halted = halt(executive, skills.arm, stop.signal, stop.at)
+    except KeyboardInterrupt:  # without a stop request (a library caller): halt, then let it through
+        halted = halt(executive, skills.arm, "SIGINT", None)
+        _close(log, end_record(executive.status, "interrupted", ticks, time.perf_counter() - started, halted))
+        log = None
         raise
-    finally:
-        if log is not None:
-            log.close()
+    except BaseException:
+        _close(log, end_record(executive.status, "the executive raised an error", ticks,
+                               time.perf_counter() - started))
+        log = None
+        raise
     failure = "" if executive.status == Status.SUCCESS else (executive.feedback_message or "timed out")
-    return RunResult(executive.status, failure, time.perf_counter() - started, scene, skills, ticks, executive.replans,
-                     executive.failures[-1] if executive.failures else "", tree_file.goal)
+    if halted is not None:
+        failure = f"interrupted by {halted.signal}"
+    result = RunResult(executive.status, failure, time.perf_counter() - started, scene, skills, ticks,
+                       executive.replans, executive.failures[-1] if executive.failures else "", tree_file.goal,
+                       halted)
+    if log is not None:
+        verdict = judge(result) if judge is not None and halted is None else None
+        _close(log, end_record(executive.status, failure, ticks, result.seconds, halted, verdict))
+    return result
+
+
+def _close(log, record: dict) -> None:
+    """End the log ``log`` (an open file, or None) with ``record``."""
+    if log is None:
+        return
+    try:
+        log.write(json.dumps(record) + "\n")
+    finally:
+        log.close()

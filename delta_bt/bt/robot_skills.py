@@ -35,6 +35,8 @@ from delta_bt.bt.perception_stack import PerceptionStack
 from delta_bt.bt.robot_view import SECOND_VIEW_AGREE, RobotView
 from delta_bt.bt.skill_table import SKILLS
 from delta_bt.bt.views import LOOK_RETRY_BACK
+from delta_bt.cancel import CancelToken
+from delta_bt.errors import CancelledError
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
@@ -47,6 +49,7 @@ from delta_bt.skills.carrying import carry_tilt, upright_tool
 from delta_bt.skills.mesh_db import padded
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
+from delta_bt.world.guarded_arm import GuardedArm
 from delta_bt.world.interfaces import World
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
@@ -111,7 +114,9 @@ class RobotSkills(RobotView, CarrySkills):
 
     def __init__(self, world: World, environment: Environment, perception: PerceptionStack,
                  db: TrajectoryDB | None = None, collision_checking: bool = True) -> None:
-        self.arm, self.camera, self.env = world.robot, world.camera, environment
+        self.arm, self.camera, self.env = GuardedArm(world.robot), world.camera, environment
+        #: The running skill's cancel token (None between skills): the planners and trackers check it.
+        self.cancel: CancelToken | None = None
         self.perception = perception
         self.models: dict[str, ObjectModel] = perception.models
         self.robot = Robot(environment.robot_dir)
@@ -130,6 +135,8 @@ class RobotSkills(RobotView, CarrySkills):
         self.last_map = None
         self.last_waypoints: tuple[np.ndarray, np.ndarray | None] | None = None
         self.last_trajectory = None
+        #: The contact that failed the last motion: {"point", "bodies", "q", "width"} (JSON-ready), or None.
+        self.last_contact: dict | None = None
 
     # -- helpers -------------------------------------------------------------------------------
     def _tool_pose(self) -> np.ndarray:
@@ -155,9 +162,25 @@ class RobotSkills(RobotView, CarrySkills):
         self.last_trajectory = trajectory
         problems = validate(trajectory, checker, self.arm.joint_positions())
         if problems:
+            self._note_contact(problems)
             return False, f"{what}: not executed, invalid: {problems[0].detail}"
         result = self.arm.execute(trajectory)
+        if result.contact is not None:  # the arm's own collision detection stopped it there
+            self._remember_contact(result.contact, self.arm.joint_positions())
         return (True, "") if result.completed else (False, f"{what}: {result.reason}")
+
+    def _note_contact(self, failed) -> None:
+        """Keep the collision that failed a plan (its attempts) or a validation (its violations)."""
+        found = getattr(failed, "attempts", None)
+        violations = [a.collision for a in found if a.collision is not None] if found is not None else [
+            v for v in failed if v.kind == "collision"]
+        if violations and violations[-1].contact is not None:
+            self._remember_contact(violations[-1].contact, violations[-1].q)
+
+    def _remember_contact(self, contact, q) -> None:
+        self.last_contact = {"point": [round(float(v), 4) for v in contact.point], "bodies": [contact.body_a,
+                             contact.body_b], "q": None if q is None else [round(float(v), 5) for v in q],
+                             "width": round(float(self.arm.gripper_width()), 5)}
 
     def _checkers(self, without: str | None = None) -> tuple[MotionChecker, ...]:
         """The checkers a move between views plans with, in turn: with an object in the gripper,
@@ -179,11 +202,11 @@ class RobotSkills(RobotView, CarrySkills):
         why = ""
         for checker in checkers:
             try:
-                goal = self.ik.solve(T_tool, q if seed is None else seed, accept=checker.valid)
+                goal = self.ik.solve(T_tool, q if seed is None else seed, accept=checker.valid, cancel=self.cancel)
             except IKError as exc:
                 why = str(exc)
                 continue
-            path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0))
+            path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel)
             if path.ok:
                 return self._run(time_parameterize(path.path, self.robot.velocity_limits), checkers[-1], what)
             why = path.reason
@@ -192,26 +215,25 @@ class RobotSkills(RobotView, CarrySkills):
     # -- skills --------------------------------------------------------------------------------
     def work(self, action: GroundAction):
         """The work function of ``action``'s skill leaf."""
-        def run(cancelled: threading.Event, attempt: int) -> tuple[bool, str]:
-            done = threading.Event()
-            # A halted leaf stops the arm at once, wherever its skill is (a blocking execute returns).
-            threading.Thread(target=self._stop_when, args=(cancelled, done), daemon=True).start()
-            try:
-                with self.lock:
-                    if cancelled.is_set():
-                        return False, f"{action}: cancelled"
+        def run(cancelled: CancelToken, attempt: int) -> tuple[bool, str]:
+            with self.lock:
+                # Cancelling stops the arm at once, wherever the skill is (a running execute returns),
+                # and every later command of this work is refused.
+                unbind = self.arm.bind(cancelled)
+                self.cancel = cancelled
+                try:
+                    cancelled.check(str(action))
                     ok, reason = getattr(self, SKILLS[action.name][0])(action, attempt)
-            finally:
-                done.set()
+                except CancelledError as exc:
+                    ok, reason = False, str(exc)
+                finally:
+                    unbind()
+                    self.cancel = None
+            if cancelled.is_set():
+                ok, reason = False, f"{action}: cancelled ({reason or 'finished as it was halted'})"
             self.log.append(f"{action}: {'ok' if ok else reason}")
             return ok, reason
         return run
-
-    def _stop_when(self, cancelled: threading.Event, done: threading.Event) -> None:
-        while not done.is_set():
-            if cancelled.wait(0.02):
-                self.arm.stop()
-                return
 
     def _face(self, action, attempt):
         location = action.args[0]
@@ -230,7 +252,7 @@ class RobotSkills(RobotView, CarrySkills):
         checkers = self._checkers()
         for checker in checkers:
             path = plan_joint_path(checker, self.arm.joint_positions(), self.robot.named("home"),
-                                   GlobalPlannerConfig(time_budget_s=2.0))
+                                   GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel)
             if path.ok:
                 break
         checker = checkers[-1]
@@ -281,11 +303,13 @@ class RobotSkills(RobotView, CarrySkills):
         demo = self._grasp_at_band(self.db.get("pick"), model)
         for width in widths:  # the widest whose motion is free (and whose fingers open here)
             planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
-                                      target=model, schedule=self._schedule(attempt), grasp=True)
+                                      target=model, schedule=self._schedule(attempt), grasp=True,
+                                      cancel=self.cancel)
             plan = planner.plan(self.arm.joint_positions(), T_obj, demo)
             if plan.ok and (width == widths[-1] or not self.arm.open_gripper(width).reason):
                 break
         self.last_waypoints = (T_obj @ demo, plan.waypoints)
+        self._note_contact(plan)
         if not plan.ok:
             return False, f"pick {name}: {plan.reason}"
         if self.arm.gripper_width() > width + 1e-4:  # a wider try opened the fingers, then failed

@@ -11,9 +11,7 @@ collision boxes, demonstrated and retargeted waypoints, planned path, perceived 
 
 from __future__ import annotations
 
-import json
 import time
-from pathlib import Path
 
 import numpy as np
 import py_trees
@@ -32,7 +30,7 @@ STATUSES = tuple(s.name for s in Status)
 #: Most points of the perceived cloud a snapshot carries (evenly subsampled).
 CLOUD_POINTS = 4000
 #: The scene's motion-geometry layers; a snapshot carries a layer only when it changed.
-GEOMETRY_LAYERS = ("collision_boxes", "waypoints", "path", "cloud")
+GEOMETRY_LAYERS = ("collision_boxes", "waypoints", "path", "cloud", "contact")
 
 #: (class, kind, colour) of the node kinds, most specific first; colours as py_trees_js's by type.
 _KINDS = (
@@ -224,7 +222,8 @@ class Snapshotter:
         return {"node": tid, "name": guard.action.name, "args": list(guard.action.args),
                 "parameters": dict(guard.binding), "status": template.status.name,
                 "phase": _PHASES.get(kind_of(phase)[0]) if phase is not None else None,
-                "attempt": retry.failures if retry is not None else 0,
+                # the attempt running, or after the last failure the last one (never past the count)
+                "attempt": min(retry.failures, retry.num_failures - 1) if retry is not None else 0,
                 "attempts": retry.num_failures if retry is not None else 1,
                 "feedback": deepest.feedback_message if deepest is not None else template.feedback_message,
                 "since_tick": self._action[1], "since_t": round(self._action[2], 4)}
@@ -236,11 +235,14 @@ class Snapshotter:
             "q": [round(float(v), 5) for v in arm.joint_positions()],
             "gripper_width": round(float(arm.gripper_width()), 5),
             "held": skills.memory.held,
+            # where the robot holds it: its pose in the tool frame (its estimate is where it was picked)
+            "held_in_tool": None if skills.memory.T_tool_held is None else self._pose(
+                "held", "tool", skills.memory.T_tool_held),
             "estimated": {n: self._pose("estimated", n, T) for n, T in list(skills.memory.poses.items())},
         }
         geometry = {}
         sources = {"collision_boxes": skills.last_map, "waypoints": skills.last_waypoints,
-                   "path": skills.last_trajectory, "cloud": skills.memory.cloud}
+                   "path": skills.last_trajectory, "cloud": skills.memory.cloud, "contact": skills.last_contact}
         for layer, value in sources.items():
             if self._geometry.get(layer, _MISSING) is not value:
                 self._geometry[layer] = value
@@ -273,7 +275,8 @@ def _cloud(points: np.ndarray, skills) -> list[list[float]]:
     return np.round(points, 3).tolist()
 
 
-_ENCODERS = {"collision_boxes": _boxes, "waypoints": _waypoints, "path": _path, "cloud": _cloud}
+_ENCODERS = {"collision_boxes": _boxes, "waypoints": _waypoints, "path": _path, "cloud": _cloud,
+             "contact": lambda contact, skills: contact}
 
 
 def log_header(tree_path: str, instruction: str, scene, robot, world: str, stack) -> dict:
@@ -293,7 +296,3 @@ def task_check_record(success: bool, failure: dict | None) -> dict:
     return {"schema": TASK_CHECK_SCHEMA, "version": VERSION, "success": success, "failure": failure}
 
 
-def append_task_check(log_path: str | Path, success: bool, failure: dict | None) -> None:
-    """End a finished run's log with the task check's verdict."""
-    with open(log_path, "a", encoding="utf-8") as log:
-        log.write(json.dumps(task_check_record(success, failure)) + "\n")

@@ -1,1 +1,1 @@
-"""Evaluation: benchmarks, scripted reference runs, task episodes and reports."""
+"""Evaluation: benchmarks, task episodes and reports."""

@@ -17,7 +17,6 @@ import numpy as np
 
 from delta_bt import config
 from delta_bt import geometry as geo
-from delta_bt.eval.scripted import R_SIDE_GRASP
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
@@ -32,6 +31,9 @@ from delta_bt.world.robot_config import Robot
 from delta_bt.world.scene import PlacedObject, load_scene
 
 SCENES = ("tight_shelf", "chemical_lab", "grocery_stocking")
+
+#: Tool orientation of a side grasp: approach along world +x, fingers closing along world y, tool x down.
+R_SIDE_GRASP = np.column_stack([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
 
 
 def side_pick_demo(height: float, distance: float = 0.12, samples: int = 13) -> np.ndarray:

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from delta_bt.eval.methods import NO_ABLATION, TASKS
 from delta_bt.eval.trial import TrialSpec, planner_seed
+from delta_bt.text import shorten
 
 SCALES = (0.0, 0.5, 1.0, 2.0, 4.0)
 
@@ -68,7 +69,7 @@ def run(trials: int = 3, seed: int = 2000, workers: int = 2, plot_path: str = "s
         for scale in SCALES:
             mine = [records[i] for i, s in enumerate(todo) if s.task == task and s.depth_error_scale == scale]
             tasks[task].append(round(sum(r.success for r in mine) / len(mine), 3))
-            failures[task].append([f"{r.seed}: {r.failure_category} {r.failure_reason[:120]}" for r in mine
+            failures[task].append([f"{r.seed}: {r.failure_category} {shorten(r.failure_reason, 120)}" for r in mine
                                    if not r.success])
     result = {"scales": list(SCALES), "tasks": tasks, "trials": trials, "seed": seed, "failures": failures}
     result["plot"] = str(plot(result, plot_path))

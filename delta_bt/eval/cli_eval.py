@@ -8,6 +8,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from delta_bt.arguments import natural, positive, seconds
 from delta_bt.errors import ConfigError
 from delta_bt.eval.methods import ABLATIONS, METHODS, NO_ABLATION, PLANNING_ABLATIONS, TASKS, rows, tasks
 from delta_bt.files import write_text_atomic
@@ -30,17 +31,17 @@ def add_parser(commands) -> None:
                             description="Run the paper's study in the simulator: every trial a seeded scene "
                                         "variation through plan, compile, run and the task check.")
     p.add_argument("--task", default="all", choices=[*TASKS, "all"], help="task (default: all three)")
-    p.add_argument("--trials", type=int, default=10, help="trials per task and row (default 10)")
-    p.add_argument("--seed", type=int, default=0, help="trial i uses scene variation SEED + i (default 0)")
+    p.add_argument("--trials", type=positive, default=10, help="trials per task and row (default 10)")
+    p.add_argument("--seed", type=natural, default=0, help="trial i uses scene variation SEED + i (default 0)")
     p.add_argument("--method", default="ours", choices=[*METHODS, "all"],
                    help="method; 'all' runs every row of the study (ours, its four ablations, the baselines)")
     p.add_argument("--ablation", default=NO_ABLATION, choices=[NO_ABLATION, *ABLATIONS], help="an ablation of ours")
     p.add_argument("--planner", default=DEFAULT_PLANNER, choices=_planners(),
                    help=f"planner backend of every row (default {DEFAULT_PLANNER}; openai: a real VLM)")
     p.add_argument("--planner-config", default=None, help="planners YAML for --planner openai")
-    p.add_argument("--max-iterations", type=int, default=10, help="refinement iterations (default 10)")
-    p.add_argument("--max-seconds", type=float, default=600.0, help="execution budget per trial (s)")
-    p.add_argument("--workers", type=int, default=1, help="trials run in parallel (worker processes)")
+    p.add_argument("--max-iterations", type=positive, default=10, help="refinement iterations (default 10)")
+    p.add_argument("--max-seconds", type=seconds, default=600.0, help="execution budget per trial (s)")
+    p.add_argument("--workers", type=positive, default=1, help="trials run in parallel (worker processes)")
     p.add_argument("--ray", default=None, metavar="ADDRESS",
                    help="run the trials on the Ray cluster at ADDRESS ('local': a local instance with --workers CPUs)")
     from delta_bt.eval.session import add_world_options
@@ -63,9 +64,6 @@ def _writable(out: Path) -> None:
 
 
 def _check(args: argparse.Namespace) -> list[tuple[str, str]]:
-    for name in ("trials", "workers", "max_iterations"):
-        if getattr(args, name) < 1:
-            raise ConfigError(f"must be at least 1, got {getattr(args, name)}", key=f"--{name.replace('_', '-')}")
     if args.max_seconds <= 0:
         raise ConfigError(f"must be positive, got {args.max_seconds}", key="--max-seconds")
     from delta_bt.bt.perception_stack import PerceptionSpec

@@ -14,16 +14,25 @@ from delta_bt.world.interfaces import World
 class OpenedWorld:
     """Opens backend ``name`` when ``run_tree`` asks (``opened(scene, seed)``) and keeps the session."""
 
-    def __init__(self, name: str = DEFAULT_WORLD) -> None:
+    def __init__(self, name: str = DEFAULT_WORLD, real_time: bool = False) -> None:
         if name not in world_names():
             from delta_bt.errors import UnknownNameError
 
             raise UnknownNameError("world", name, world_names())
         self.name = name
+        self.real_time = real_time
         self.session: WorldSession | None = None
 
     def __call__(self, scene, seed: int | None) -> World:
         self.session = open_world(self.name, scene, seed)
+        if self.real_time:  # SIMULATION: trajectories run at their own speed, not as fast as computed
+            sim = getattr(self.session.truth, "sim", None)
+            if sim is None or not hasattr(sim, "pace"):
+                from delta_bt.errors import ConfigError
+
+                raise ConfigError(f"world '{self.name}' is not a simulation with a pace to set (a real arm "
+                                  "moves in real time anyway); leave --real-time out", key="--real-time")
+            sim.pace = 1.0
         return self.session.world
 
     @property

@@ -24,6 +24,7 @@ import numpy as np
 
 from delta_bt import config
 from delta_bt import geometry as geo
+from delta_bt.arguments import natural, positive
 
 #: Scene variations used for training only.
 TRAIN_SEEDS = (20000, 30000)
@@ -229,10 +230,10 @@ def add_parser(commands) -> None:
     """Add the ``train-stereo`` command to ``delta-bt``'s subcommands."""
     p = commands.add_parser("train-stereo", help="render examples and train the sim_learned_stereo stand-in's "
                             "refinement network (SIMULATION: the renderer's truth as labels)")
-    p.add_argument("--views", type=int, default=2000, help="examples to render first (0: use DATA as it is)")
+    p.add_argument("--views", type=natural, default=2000, help="examples to render first (0: use DATA as it is)")
     p.add_argument("--data", required=True, help="folder of examples (*.npz)")
-    p.add_argument("--epochs", type=int, default=15)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--epochs", type=positive, default=15, help="training epochs (default 15)")
+    p.add_argument("--seed", type=natural, default=0, help="seed of the rendered views and the training")
     p.add_argument("--out", required=True, help="weights file to write (the shipped one: "
                    "delta_bt/perception/data/stereo_refiner.pt)")
     p.set_defaults(func=command)
@@ -243,12 +244,7 @@ def command(args) -> int:
     import json
     import sys
 
-    from delta_bt.errors import ConfigError
 
-    if args.views < 0:
-        raise ConfigError(f"must be at least 0, got {args.views}", key="--views")
-    if args.epochs < 1:
-        raise ConfigError(f"must be at least 1, got {args.epochs}", key="--epochs")
 
     def rendered(done: int, total: int) -> None:
         print(f"\rrendering: {done}/{total}", end="" if done < total else "\n", file=sys.stderr, flush=True)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from delta_bt.errors import PlanningError
 from delta_bt.eval.methods import TASKS, setup_for
+from delta_bt.text import shorten
 
 #: Actions whose skill time counts as perception; every other skill moves the arm.
 PERCEPTION_ACTIONS = ("lookfor", "lookforat")
@@ -103,7 +104,7 @@ def failed(spec: TrialSpec, category: str, node: str, reason: str, **values) -> 
     base = {"vlm_iterations": 0, "replans": 0, "plan_actions": 0, "plan_s": 0.0, "compile_s": 0.0,
             "perception_s": 0.0, "motion_s": 0.0, "execute_s": 0.0, "total_s": 0.0, **values}
     return TrialRecord(spec.task, spec.method, spec.ablation, spec.trial, spec.seed, False, category, node,
-                       reason[:REASON_CHARS], spec.planner, **base)
+                       shorten(reason, REASON_CHARS), spec.planner, **base)
 
 
 class StageTimer:
@@ -185,7 +186,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
     failure = run_failure(result, world.truth) or {"category": "", "node": "", "reason": ""}
     return TrialRecord(
         spec.task, spec.method, spec.ablation, spec.trial, spec.seed, not failure["category"], failure["category"],
-        failure["node"], failure["reason"][:REASON_CHARS], spec.planner, len(outcome.iterations), result.replans,
-        len(outcome.plan), planned - started, compiled - planned, timer.seconds["perception"], timer.seconds["motion"],
-        result.seconds, time.perf_counter() - started, instruction)
+        failure["node"], shorten(failure["reason"], REASON_CHARS), spec.planner, len(outcome.iterations),
+        result.replans, len(outcome.plan), planned - started, compiled - planned, timer.seconds["perception"],
+        timer.seconds["motion"], result.seconds, time.perf_counter() - started, instruction)
 

@@ -2,28 +2,24 @@
 demonstration-based trajectory, avoiding the collision map.
 
 RRTConnect by default (any planner of ``PLANNERS``), path simplification, then the trapezoidal
-time parameterisation of :mod:`delta_bt.motion.timing`. OMPL's ``solve()`` holds the GIL, so
-:class:`PlanningWorker` runs requests in a separate process that the executive polls and can
-stop mid-plan; :func:`plan_joint_path` is the in-process call.
+time parameterisation of :mod:`delta_bt.motion.timing`. A plan runs in the skill's thread; its
+cancel token (:mod:`delta_bt.cancel`) ends OMPL's solve through its termination condition, so a
+halted skill stops planning at once.
 """
 
 from __future__ import annotations
 
 import itertools
-import multiprocessing as mp
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
+from delta_bt.cancel import CancelToken, check
 from delta_bt.errors import UnknownNameError
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.validate import REACH as VALIDATION_REACH
 from delta_bt.motion.validate import RESOLUTION as VALIDATION_RESOLUTION
-from delta_bt.world.collision_map import CollisionMap
-from delta_bt.world.objects import ObjectModel
-from delta_bt.world.robot_config import Robot
 
 
 def _planners() -> dict:
@@ -88,8 +84,13 @@ def _seed_once(seed: int) -> None:
 
 
 def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray,
-                    config: GlobalPlannerConfig = GlobalPlannerConfig()) -> PathResult:
-    """Plan from ``q_start`` to ``q_goal`` (rad) in this process."""
+                    config: GlobalPlannerConfig = GlobalPlannerConfig(),
+                    cancel: CancelToken | None = None) -> PathResult:
+    """Plan from ``q_start`` to ``q_goal`` (rad) in this process.
+
+    Raises:
+        CancelledError: when ``cancel`` is set, checked between solves and by OMPL as it searches.
+    """
     started = time.perf_counter()
     checks_before = checker.checks
     robot = checker.robot
@@ -111,7 +112,8 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
         return done(True, np.array([q_start, q_goal]))
 
     for resolution in (config.edge_resolution, max(fine, config.edge_resolution / 4), fine):
-        path = _solve(checker, q_start, q_goal, config, resolution)
+        path = _solve(checker, q_start, q_goal, config, resolution, cancel)
+        check(cancel, "global planning")
         if path is None:
             return done(False, np.zeros((0, robot.dof)),
                         f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
@@ -122,7 +124,7 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
 
 
 def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, config: GlobalPlannerConfig,
-           resolution: float) -> np.ndarray | None:
+           resolution: float, cancel: CancelToken | None = None) -> np.ndarray | None:
     """OMPL's path (simplified), its motions checked every ``resolution`` rad; None when none found."""
     from ompl import base as ob
     from ompl import geometric as og
@@ -151,7 +153,13 @@ def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, conf
     if config.range > 0 and hasattr(planner, "setRange"):
         planner.setRange(config.range)
     setup.setPlanner(planner)
-    solved = setup.solve(config.time_budget_s)
+    if cancel is None:
+        solved = setup.solve(config.time_budget_s)
+    else:  # the solve ends at its budget or as soon as the work is cancelled
+        solved = setup.solve(ob.plannerOrTerminationCondition(ob.timedPlannerTerminationCondition(config.time_budget_s),
+                                                              ob.PlannerTerminationCondition(cancel.is_set)))
+        if cancel.is_set():
+            return None
     if not solved or not setup.haveExactSolutionPath():
         return None
     solution = setup.getSolutionPath()
@@ -175,74 +183,3 @@ def shortcut(path: np.ndarray, checker: MotionChecker, resolution: float) -> np.
         kept.append(path[j])
         i = j
     return np.array(kept)
-
-
-@dataclass(frozen=True)
-class PlanRequest:
-    """Everything a planning process needs (picklable)."""
-
-    robot_dir: str
-    cmap: CollisionMap
-    width: float
-    held: tuple[ObjectModel, np.ndarray] | None
-    q_start: np.ndarray
-    q_goal: np.ndarray
-    config: GlobalPlannerConfig
-
-
-def _serve(connection) -> None:  # the worker process's loop
-    robots: dict[str, Robot] = {}
-    while True:
-        request = connection.recv()
-        if request is None:
-            return
-        robot = robots.setdefault(request.robot_dir, Robot(Path(request.robot_dir)))
-        checker = MotionChecker(robot, request.cmap, request.width, request.held)
-        connection.send(plan_joint_path(checker, request.q_start, request.q_goal, request.config))
-
-
-class PlanningWorker:
-    """A planning process: :meth:`submit` returns at once, :meth:`poll` gives the result when ready,
-    :meth:`cancel` stops a plan mid-solve (the process is replaced on the next submit)."""
-
-    def __init__(self) -> None:
-        self._process: mp.Process | None = None
-        self._connection = None
-        self._busy = False
-
-    def _ensure(self) -> None:
-        if self._process is None or not self._process.is_alive():
-            context = mp.get_context("spawn")
-            parent, child = context.Pipe()
-            self._process = context.Process(target=_serve, args=(child,), daemon=True)
-            self._process.start()
-            self._connection = parent
-
-    def submit(self, request: PlanRequest) -> None:
-        """Start planning ``request``."""
-        if self._busy:
-            raise RuntimeError("the planning worker is busy; poll() or cancel() first")
-        self._ensure()
-        self._connection.send(request)
-        self._busy = True
-
-    def poll(self, timeout: float = 0.0) -> PathResult | None:
-        """The result if the plan is done within ``timeout`` (s), else None."""
-        if not self._busy or not self._connection.poll(timeout):
-            return None
-        self._busy = False
-        return self._connection.recv()
-
-    def cancel(self) -> None:
-        """Stop the running plan (terminates the process)."""
-        if self._process is not None and self._process.is_alive():
-            self._process.terminate()
-            self._process.join(timeout=5)
-        self._process, self._connection, self._busy = None, None, False
-
-    def close(self) -> None:
-        """End the worker process."""
-        if self._process is not None and self._process.is_alive() and not self._busy:
-            self._connection.send(None)
-            self._process.join(timeout=5)
-        self.cancel()

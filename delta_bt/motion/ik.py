@@ -12,6 +12,7 @@ import numpy as np
 import placo
 
 from delta_bt import geometry as geo
+from delta_bt.cancel import CancelToken, check
 from delta_bt.errors import DeltaBTError
 from delta_bt.world.robot_config import Robot
 
@@ -63,7 +64,8 @@ class ToolIK:
         err_t, err_r = geo.pose_distance(self.robot.tool_pose(q), T_base_tool)
         return q, err_t < POSITION_TOLERANCE and err_r < ORIENTATION_TOLERANCE
 
-    def solve(self, T_base_tool: np.ndarray, seed: np.ndarray, iterations: int = 300, accept=None) -> np.ndarray:
+    def solve(self, T_base_tool: np.ndarray, seed: np.ndarray, iterations: int = 300, accept=None,
+              cancel: CancelToken | None = None) -> np.ndarray:
         """A configuration (rad) reaching ``T_base_tool``, nearest ``seed`` among those found.
 
         With ``accept`` (a configuration -> bool, e.g. a collision check), only configurations it
@@ -71,6 +73,7 @@ class ToolIK:
 
         Raises:
             IKError: when neither the seed nor any restart converges (to an accepted configuration).
+            CancelledError: when ``cancel`` is set, checked before each restart.
         """
         q, ok = self._descend(T_base_tool, np.asarray(seed, dtype=float), iterations)
         if ok and (accept is None or accept(q)):
@@ -82,6 +85,7 @@ class ToolIK:
         starts = [self.robot.named(name) for name in self.robot.config.named_configurations]
         starts += [rng.uniform(self.robot.lower / 2, self.robot.upper / 2) for _ in range(self.restarts)]
         for start in starts:
+            check(cancel, "inverse kinematics")
             q, ok = self._descend(T_base_tool, start, iterations)
             if ok and (accept is None or accept(q)):
                 found.append(q)

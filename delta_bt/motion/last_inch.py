@@ -14,14 +14,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from delta_bt import cancel
 from delta_bt import geometry as geo
+from delta_bt.cancel import CancelToken
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.corridor import entry_turn, lateral_shift
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.timing import simplify_path, time_parameterize
 from delta_bt.motion.tracking import Tracker, TrackingConfig, TrackingResult
-from delta_bt.motion.validate import validate
+from delta_bt.motion.validate import Violation, validate
 from delta_bt.skill_config import POLICIES
 from delta_bt.skills.retarget import facing_base, facing_yaw, retarget, straighten
 from delta_bt.types import JointTrajectory
@@ -74,6 +76,12 @@ class Attempt:
     offset: tuple[float, float, float, float]
     stage: str
     reason: str
+    #: The collision that failed a validation stage, if one did (its configuration and contact).
+    collision: Violation | None = None
+
+
+def _collision(problems: list[Violation]) -> Violation | None:
+    return next((p for p in problems if p.kind == "collision"), None)
 
 
 @dataclass(frozen=True)
@@ -148,6 +156,8 @@ class LastInchPlanner:
         align: rotate the demonstration about the target to start from the current end effector
             (the paper's alignment); ``False`` uses it as demonstrated about the target frame (a
             place, whose frame's yaw was chosen for the arm).
+        cancel: the running skill's cancel token: planning stops (raising
+            :class:`delta_bt.errors.CancelledError`) once it is set, mid-solve included.
     """
 
     robot: Robot
@@ -167,6 +177,7 @@ class LastInchPlanner:
     carry_tilt: float | None = None
     free_yaw: bool = False
     align: bool = True
+    cancel: CancelToken | None = None
 
     def __post_init__(self) -> None:
         follow = self.follow_map if self.follow_map is not None else self.cmap
@@ -254,6 +265,7 @@ class LastInchPlanner:
                                                                        carry_tilt=self.carry_tilt)
         clear_now = transit is not None and transit.valid(q_current)
         for T_obj, offset in tries:
+            cancel.check(self.cancel, "last-inch planning")
             if self.face_base or not self.align:  # used as demonstrated about the target, not aligned
                 waypoints = np.einsum("ij,njk->nik", T_obj, T_obj_ee)
             else:
@@ -261,16 +273,16 @@ class LastInchPlanner:
             if self.grasp:
                 waypoints = straighten(waypoints, self.straight, self.straight_gap)
             try:
-                q_start = self.ik.solve(waypoints[0], q_current, accept=checker.valid)
+                q_start = self.ik.solve(waypoints[0], q_current, accept=checker.valid, cancel=self.cancel)
             except IKError as exc:
                 attempts.append(Attempt(offset, "ik", str(exc)))
                 continue
             path = None
             if clear_now and transit.valid(q_start):  # with the margin where it finds a way, else exactly
-                path = plan_joint_path(transit, q_current, q_start, self.global_config)
+                path = plan_joint_path(transit, q_current, q_start, self.global_config, cancel=self.cancel)
                 seconds += path.seconds
             if path is None or not path.ok:
-                path = plan_joint_path(checker, q_current, q_start, self.global_config)
+                path = plan_joint_path(checker, q_current, q_start, self.global_config, cancel=self.cancel)
                 seconds += path.seconds
             if not path.ok:
                 attempts.append(Attempt(offset, "global", path.reason))
@@ -278,9 +290,10 @@ class LastInchPlanner:
             approach = time_parameterize(path.path, self.robot.velocity_limits)
             problems = validate(approach, checker, q_current)
             if problems:
-                attempts.append(Attempt(offset, "validate approach", "; ".join(p.detail for p in problems)))
+                attempts.append(Attempt(offset, "validate approach", "; ".join(p.detail for p in problems),
+                                        _collision(problems)))
                 continue
-            tracked = self.tracker.track(waypoints, q_start, self.width)
+            tracked = self.tracker.track(waypoints, q_start, self.width, cancel=self.cancel)
             if not tracked.ok:
                 attempts.append(Attempt(offset, "tracking", tracked.reason))
                 continue
@@ -290,7 +303,8 @@ class LastInchPlanner:
                                            target=(self.target, T_base_obj) if self.target else None)
             problems = validate(follow, follow_checker, q_start)
             if problems:
-                attempts.append(Attempt(offset, "validate follow", "; ".join(p.detail for p in problems)))
+                attempts.append(Attempt(offset, "validate follow", "; ".join(p.detail for p in problems),
+                                        _collision(problems)))
                 continue
             attempts.append(Attempt(offset, "ok", ""))
             return MotionPlan(True, approach, follow, waypoints, tracked, tuple(attempts), seconds)

@@ -61,36 +61,6 @@ def time_parameterize(path: np.ndarray, velocity_limits: np.ndarray, acceleratio
     return JointTrajectory(np.array(times), np.array(samples))
 
 
-def time_parameterize_continuous(path: np.ndarray, velocity_limits: np.ndarray,
-                                 acceleration: float = DEFAULT_ACCELERATION, velocity_fraction: float = 0.5,
-                                 dt: float = 0.01) -> JointTrajectory:
-    """One trapezoid over the whole of a dense path (K, dof; rad), without stopping at waypoints.
-
-    The path parameter advances by each segment's minimum time at full speed, so following it at
-    rate ``velocity_fraction`` keeps every joint within that fraction of its limit; the trapezoid's
-    acceleration keeps joint accelerations within ``acceleration`` along segments (the small
-    direction changes at waypoints of a dense path add little, and validation checks the result).
-    """
-    path = np.asarray(path, dtype=float)
-    seg = np.abs(np.diff(path, axis=0)) / velocity_limits
-    lengths = seg.max(axis=1) if len(seg) else np.zeros(0)
-    s_knots = np.concatenate([[0.0], np.cumsum(lengths)])
-    total = float(s_knots[-1])
-    if total < 1e-12:
-        return JointTrajectory(np.array([0.0, dt]), np.array([path[0], path[-1]]))
-    a_s = acceleration / float(np.max(velocity_limits)) / 2.0
-    t_acc, t_cruise, v_peak = _segment_profile(total, velocity_fraction, a_s)
-    duration = 2 * t_acc + t_cruise
-    times = np.linspace(0.0, duration, max(2, int(np.ceil(duration / dt)) + 1))
-    s = np.where(times < t_acc, 0.5 * a_s * times**2,
-                 np.where(times < t_acc + t_cruise, 0.5 * a_s * t_acc**2 + v_peak * (times - t_acc),
-                          total - 0.5 * a_s * (duration - times) ** 2))
-    s = np.clip(s, 0.0, total)
-    positions = np.column_stack([np.interp(s, s_knots, path[:, j]) for j in range(path.shape[1])])
-    positions[-1] = path[-1]
-    return JointTrajectory(times, positions)
-
-
 def simplify_path(path: np.ndarray, tolerance: float = 0.002) -> np.ndarray:
     """Drop waypoints (K, dof) that lie within ``tolerance`` (rad, per joint) of the straight joint
     line between their neighbours kept (Douglas-Peucker), so timing stops only at real corners."""

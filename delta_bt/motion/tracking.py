@@ -29,6 +29,7 @@ import numpy as np
 import placo
 
 from delta_bt import geometry as geo
+from delta_bt.cancel import CancelToken, check
 from delta_bt.world.collision_map import CollisionMap
 from delta_bt.world.robot_config import Robot
 
@@ -156,8 +157,10 @@ class Tracker:
         solver.add_regularization_task(1e-6)
         return wrapper, solver, task
 
-    def track(self, T_waypoints: np.ndarray, q_start: np.ndarray, width: float = 0.0) -> TrackingResult:
-        """Follow ``T_waypoints`` (N, 4, 4; tool in the base frame) from ``q_start`` (rad)."""
+    def track(self, T_waypoints: np.ndarray, q_start: np.ndarray, width: float = 0.0,
+              cancel: CancelToken | None = None) -> TrackingResult:
+        """Follow ``T_waypoints`` (N, 4, 4; tool in the base frame) from ``q_start`` (rad); raises
+        :class:`delta_bt.errors.CancelledError` at the next waypoint once ``cancel`` is set."""
         cfg = self.config
         T_waypoints = np.asarray(T_waypoints, dtype=float)
         wrapper, solver, task = self._solver(T_waypoints, width)
@@ -167,6 +170,7 @@ class Tracker:
         final = T_waypoints[-1, :3, 3]
         reached, pos_err, rot_err = [], [], []
         for i, T in enumerate(T_waypoints):
+            check(cancel, "tracking")
             last = i == len(T_waypoints) - 1
             tol_p, tol_r = tolerance(float(np.linalg.norm(T[:3, 3] - final)), cfg)
             weight = 1.0 + 9.0 * (1.0 - (tol_p - cfg.tight_position) / (cfg.loose_position - cfg.tight_position))

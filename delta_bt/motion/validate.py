@@ -15,7 +15,7 @@ import numpy as np
 
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.timing import DEFAULT_ACCELERATION
-from delta_bt.types import JointTrajectory
+from delta_bt.types import Contact, JointTrajectory
 
 START_TOLERANCE = 0.01  # rad
 RESOLUTION = 0.005  # m
@@ -34,6 +34,9 @@ class Violation:
     kind: str
     detail: str
     index: float = 0.0
+    #: For a collision: the configuration (rad) where it touches and the contact (a viewer shows them).
+    q: tuple[float, ...] | None = None
+    contact: Contact | None = None
 
 
 def validate(trajectory: JointTrajectory, checker: MotionChecker, q_current: np.ndarray,
@@ -73,8 +76,9 @@ def validate(trajectory: JointTrajectory, checker: MotionChecker, q_current: np.
                                        f"most {np.degrees(checker.carry_tilt):.0f} deg carrying it)", time))
     hit = first_collision(states, checker)
     if hit is not None:
-        time, contact = hit
-        found.append(Violation("collision", f"'{contact.body_a}' hits '{contact.body_b}' at t = {time:.3f} s", time))
+        time, contact, q = hit
+        found.append(Violation("collision", f"'{contact.body_a}' hits '{contact.body_b}' at t = {time:.3f} s", time,
+                               tuple(float(v) for v in q), contact))
     return found
 
 
@@ -105,13 +109,13 @@ def first_tipped(states: tuple[np.ndarray, np.ndarray], checker: MotionChecker):
 
 
 def first_collision(states: tuple[np.ndarray, np.ndarray], checker: MotionChecker):
-    """(time in s, contact) of the first colliding one of the interpolated ``states`` (configurations,
-    times: :func:`densify`), or None (states outside the joint limits are reported by the position
+    """(time in s, contact, configuration) of the first colliding one of the interpolated ``states``
+    (configurations, times: :func:`densify`), or None (states outside the joint limits are reported by the position
     check)."""
     for q, time in zip(*states):
         if not checker.robot.within_limits(q):
             continue
         contacts = checker.contacts(q)
         if contacts:
-            return float(time), contacts[0]
+            return float(time), contacts[0], q
     return None

@@ -141,8 +141,6 @@ class SimLearnedStereo(DepthEstimator):
         self.max_disparity = self.matcher.num_disparities  # the network refines the matcher's disparity
         self.refiner = shared_refiner(weights or WEIGHTS)
         self.rng = np.random.default_rng(seed)
-        #: The pixels the last estimate took for transparent surfaces (its own estimate, not truth).
-        self.last_glass: np.ndarray | None = None
 
     def disparity(self, frame) -> tuple[np.ndarray, np.ndarray]:
         """(disparity (px, 0 unknown) before the error model, the pixels taken for glass)."""
@@ -156,7 +154,6 @@ class SimLearnedStereo(DepthEstimator):
         from delta_bt.perception.stereo_error import degrade
 
         disparity, glass = self.disparity(frame)
-        self.last_glass = glass
         disparity = np.where(disparity > 0, disparity, np.nan)
         return disparity_to_depth(degrade(disparity, glass, self.model, self.rng), float(frame.K[0, 0]),
                                   frame.baseline)

@@ -340,23 +340,6 @@ class PositionOnlyEstimator:
         return PoseEstimate(geo.transform(t=(c[0], c[1], base_z)), 1.0)
 
 
-class FoundationPoseAdapter:
-    """Adapter for FoundationPose: ``register(rgb, depth, mask, mesh, K) -> T_cam_object`` supplied by
-    the user's FoundationPose wrapper (its weights and CUDA build are not part of delta-bt)."""
-
-    name = "foundationpose"
-
-    def __init__(self, register) -> None:
-        self.register = register
-
-    def estimate_from_frame(self, model: ObjectModel, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray,
-                            K: np.ndarray, T_base_cam: np.ndarray) -> PoseEstimate:
-        T_cam_obj = np.asarray(self.register(rgb, depth, mask, model.mesh, K), dtype=float)
-        if T_cam_obj.shape != (4, 4):
-            return PoseEstimate(None, 0.0, f"FoundationPose returned a {T_cam_obj.shape} array, not a 4x4 pose")
-        return PoseEstimate(T_base_cam @ T_cam_obj, 1.0)
-
-
 POSE_ESTIMATORS = ("default", "mesh", "category", "position")
 
 

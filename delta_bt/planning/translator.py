@@ -21,6 +21,7 @@ from delta_bt.planning.domain import RESULT_PREDICATES, Domain
 from delta_bt.planning.mesh_select import best_match, tokens
 from delta_bt.planning.problem import Problem
 from delta_bt.planning.search import Step
+from delta_bt.text import quote
 
 _GOAL_LINE = re.compile(r"^\s*(?:[-*]\s*)?\(\s*([a-z][a-z_-]*)((?:\s+[A-Za-z0-9][A-Za-z0-9_-]*)*)\s*\)\s*$")
 #: What an instruction may ask for: the world's state after the task. The domain's other
@@ -71,7 +72,7 @@ def parse_reply(text: str) -> list[RawStep]:
             continue
         match = _ACTION_LINE.match(stripped)
         if match is None:
-            raise ReplyFormatError(f"reply line {number}: '{stripped[:80]}' is not an action; expected one action "
+            raise ReplyFormatError(f"reply line {number}: {quote(stripped)} is not an action; expected one action "
                                    "per line written Name(arg, ...), e.g. 1. Pick(cola)")
         args = tuple(a.strip().strip("'\"") for a in match.group(2).split(",") if a.strip())
         steps.append(RawStep(match.group(1), args, number))
@@ -116,7 +117,7 @@ def parse_goal(text: str) -> tuple[RawAtom, ...] | None:
             continue
         match = _GOAL_LINE.match(stripped)
         if match is None:
-            raise ReplyFormatError(f"reply line {number}: '{stripped[:80]}' is not a goal condition; expected one "
+            raise ReplyFormatError(f"reply line {number}: {quote(stripped)} is not a goal condition; expected one "
                                    "per line written (predicate argument ...), e.g. (at beaker coaster)")
         atoms.append(RawAtom(match.group(1), tuple(match.group(2).split()), number))
     if not atoms:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import threading
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,6 +24,9 @@ from delta_bt.world.collision import CollisionWorld
 from delta_bt.world.interfaces import RobotInterface
 from delta_bt.world.robot_config import Robot
 from delta_bt.world.scene import PlacedObject, Scene
+
+#: Interpolated states whose link poses are computed together (one batch of forward kinematics).
+POSE_CHUNK = 64
 
 
 @dataclass(frozen=True)
@@ -70,6 +74,9 @@ class KinematicSimulator(RobotInterface):
         self._poured: dict[str, float] = {}  # mL per receiver during the current execution
         self._lost = 0.0  # mL poured outside any opening during the current execution
         self._stop = threading.Event()  # set by stop(): the running execute() returns at its next state
+        #: Real-time factor of execution (SIMULATION): 0 runs a trajectory as fast as it is computed,
+        #: 1 at the trajectory's own speed (``delta-bt run --real-time``), so a stop lands mid-motion.
+        self.pace = 0.0
         for name, obj in objects.items():
             self.collision.set_object_pose(name, obj.T_world_object)
 
@@ -145,38 +152,50 @@ class KinematicSimulator(RobotInterface):
         fractions = [np.arange(1, n + 1) / n for n in steps]
         Q = np.vstack([P[i] + f[:, None] * (P[i + 1] - P[i]) for i, f in enumerate(fractions)])
         times = np.concatenate([t[i] + f * (t[i + 1] - t[i]) for i, f in enumerate(fractions)])
-        poses = self.robot.link_poses_batch(Q, self.state.width)
         tool = self.robot.config.tool_frame
-        start_time = self.state.time
-        self._stop.clear()
+        start_time, started = self.state.time, time.perf_counter()
         self._poured, self._lost = {}, 0.0
         previous_t = t[0]
-        for k in range(len(Q)):
-            link_poses = {name: stack[k] for name, stack in poses.items()}
-            contacts = self.collision.robot_contacts(link_poses)
-            if contacts:
-                motion = link_poses[tool][:3, 3] - (poses[tool][k - 1][:3, 3] if k else self.tool_pose()[:3, 3])
-                self._report_pours(self.state.held)
-                self._on_collision(contacts[0], motion)
-                return ExecutionResult(False, f"collision between '{contacts[0].body_a}' and '{contacts[0].body_b}'",
-                                       float(previous_t - t[0]), contacts[0])
-            if self._stop.is_set():
-                self._report_pours(self.state.held)
-                self._event("stopped", f"the arm was stopped at t = {previous_t - t[0]:.3f} s of the trajectory")
-                return ExecutionResult(False, "stopped", float(previous_t - t[0]))
-            dt = float(times[k] - previous_t)
-            previous_t = times[k]
-            self.state.q = Q[k].copy()
-            self.state.time = start_time + float(times[k] - t[0])
-            if self.state.held is not None:
-                held = self.state.objects[self.state.held]
-                held.T_world_object = link_poses[tool] @ self.state.T_tool_held
-                self._pour(held, dt)
+        try:
+            for k in range(len(Q)):
+                stopped = self._stop.is_set() or (self.pace > 0 and self._stop.wait(
+                    max(0.0, started + float(times[k] - t[0]) / self.pace - time.perf_counter())))
+                if stopped:
+                    self._report_pours(self.state.held)
+                    self._event("stopped", f"the arm was stopped at t = {previous_t - t[0]:.3f} s of the trajectory")
+                    return ExecutionResult(False, "stopped", float(previous_t - t[0]))
+                if k % POSE_CHUNK == 0:  # forward kinematics a chunk at a time: a stop never waits for all of it
+                    poses = self.robot.link_poses_batch(Q[k:k + POSE_CHUNK], self.state.width)
+                link_poses = {name: stack[k % POSE_CHUNK] for name, stack in poses.items()}
+                contacts = self.collision.robot_contacts(link_poses)
+                if contacts:
+                    motion = link_poses[tool][:3, 3] - self.tool_pose()[:3, 3]  # the last state reached
+                    self._report_pours(self.state.held)
+                    self._on_collision(contacts[0], motion)
+                    return ExecutionResult(False, f"collision between '{contacts[0].body_a}' and "
+                                                  f"'{contacts[0].body_b}'", float(previous_t - t[0]), contacts[0])
+                self._advance(Q[k], times[k], t[0], previous_t, start_time, link_poses[tool])
+                previous_t = times[k]
+        finally:
+            self._stop.clear()
         self._report_pours(self.state.held)
         return ExecutionResult(True, "", trajectory.duration)
 
+    def _advance(self, q: np.ndarray, t_k: float, t_0: float, previous_t: float, start_time: float,
+                 T_tool: np.ndarray) -> None:
+        """Move to the interpolated state ``q`` at trajectory time ``t_k`` (s), carrying (and pouring
+        from) what is held."""
+        dt = float(t_k - previous_t)
+        self.state.q = q.copy()
+        self.state.time = start_time + float(t_k - t_0)
+        if self.state.held is not None:
+            held = self.state.objects[self.state.held]
+            held.T_world_object = T_tool @ self.state.T_tool_held
+            self._pour(held, dt)
+
     def stop(self) -> None:
-        """Stop the arm (from any thread): a running :meth:`execute` ends at the state it reached."""
+        """Stop the arm (from any thread): a running :meth:`execute` ends at the state it reached; a
+        stop that comes while none runs ends the next one before it moves."""
         self._stop.set()
 
     def _refusal(self, trajectory: JointTrajectory) -> str:

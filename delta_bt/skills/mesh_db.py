@@ -4,8 +4,9 @@ Every mesh is canonical: metric scale, its up axis along +z, its footprint's pri
 x and y, centred on the footprint with its base at z = 0 (:func:`canonicalise`): the object frame
 that the trajectories and the hand-frame convention of the demonstrations assume. The catalogue's
 generated objects are canonical by construction; ``delta-bt mesh add FILE --name N`` canonicalises
-a mesh from an OBJ/STL/PLY/GLB file (trimesh) and records it in ``config/meshes/index.yaml`` with
-its category and material.
+a mesh from an OBJ/STL/PLY/GLB file (trimesh) and records it in the user data folder's
+``meshes/index.yaml`` (:func:`delta_bt.user_data.mesh_dir`, never the installed package) with its
+category and material.
 
 What the robot's pose estimator gets is :func:`load_mesh_database`: by default simulated image-to-3D
 reconstructions of the catalogue objects (:func:`reconstruct`: scale error, smoothing, decimation,
@@ -27,9 +28,8 @@ import yaml
 from delta_bt import config
 from delta_bt.errors import ConfigError, UnknownNameError
 from delta_bt.files import write_text_atomic
+from delta_bt.user_data import mesh_dir
 from delta_bt.world.objects import HandleSpec, ObjectModel, ObjectSpec, load_catalogue
-
-MESH_DIR = config.CONFIG_ROOT / "meshes"
 
 
 @dataclass(frozen=True)
@@ -62,9 +62,9 @@ def canonicalise(mesh: trimesh.Trimesh, scale: float = 1.0, up: str = "z") -> tr
     return mesh
 
 
-def load_index(directory: Path = MESH_DIR) -> dict[str, MeshEntry]:
-    """Added meshes (``index.yaml``)."""
-    path = directory / "index.yaml"
+def load_index(directory: Path | None = None) -> dict[str, MeshEntry]:
+    """Added meshes (``index.yaml`` of ``directory``, default the user's :func:`delta_bt.user_data.mesh_dir`)."""
+    path = (directory or mesh_dir()) / "index.yaml"
     if not path.is_file():
         return {}
     doc = config.read_yaml(path)
@@ -75,8 +75,10 @@ def load_index(directory: Path = MESH_DIR) -> dict[str, MeshEntry]:
 
 
 def add_mesh(file: str | Path, name: str, category: str, material: str = "opaque", scale: float = 1.0,
-             up: str = "z", directory: Path = MESH_DIR) -> Path:
-    """Canonicalise the mesh in ``file`` and add it to the database as ``name``."""
+             up: str = "z", directory: Path | None = None) -> Path:
+    """Canonicalise the mesh in ``file`` and add it to the database as ``name`` (in ``directory``,
+    default the user's :func:`delta_bt.user_data.mesh_dir`)."""
+    directory = directory or mesh_dir()
     if material not in ("opaque", "transparent"):
         raise ConfigError(f"material must be opaque or transparent, got '{material}'")
     if name in load_catalogue() or name in load_index(directory):
@@ -97,7 +99,7 @@ def add_mesh(file: str | Path, name: str, category: str, material: str = "opaque
     return out
 
 
-def list_meshes(directory: Path = MESH_DIR) -> list[MeshEntry]:
+def list_meshes(directory: Path | None = None) -> list[MeshEntry]:
     """The catalogue's objects and the added meshes."""
     out = [MeshEntry(n, m.spec.category, m.spec.material, "catalogue") for n, m in load_catalogue().items()]
     return out + list(load_index(directory).values())

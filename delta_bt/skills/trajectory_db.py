@@ -33,6 +33,16 @@ DEFAULT_DB = Path(__file__).resolve().parent / "data" / "trajectories.json"
 DEFAULT_DEMOS = Path(__file__).resolve().parent / "data" / "demos"
 
 
+def run_default() -> Path:
+    """The database a run uses when its tree names ``trajectories: default``: the user's (what
+    ``delta-bt demo parse`` built, :func:`delta_bt.user_data.trajectory_db`) when there is one,
+    else the shipped :data:`DEFAULT_DB`."""
+    from delta_bt.user_data import trajectory_db
+
+    user = trajectory_db()
+    return user if user.is_file() else DEFAULT_DB
+
+
 @dataclass(frozen=True, eq=False)
 class TrajectoryEntry:
     """One skill's trajectory (see the module docstring)."""

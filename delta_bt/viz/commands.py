@@ -66,6 +66,8 @@ def view(args: argparse.Namespace) -> int:
     host, port = serving(args)
     viewer = ReplayViewer(log, host, port, args.allow_remote).start()
     note = " (its last line was cut off: the run was interrupted)" if log.truncated else ""
+    if log.end is not None:
+        note += f", which ended: {log.end['outcome']}" + (f" ({log.end['reason']})" if log.end.get("reason") else "")
     print(f"replaying {len(log)} snapshots of {args.log}{note} at {viewer.url} (Ctrl-C to stop)",
           file=sys.stderr, flush=True)
     previous = signal.signal(signal.SIGTERM, _interrupt)

@@ -93,10 +93,19 @@ class _Known:
 
 
 def true_poses(sim) -> dict:
-    """SIMULATION ONLY: object name -> its true pose and whether it stands (the live viewer's truth)."""
+    """SIMULATION ONLY: object name -> its true pose, whether it stands and the liquid it holds
+    (``{"ml", "color", "rgb"}``; the live viewer's truth)."""
     from delta_bt.bt.snapshot import pose
 
-    return {n: pose(o.T_world_object) | {"upright": o.upright} for n, o in sim.objects.items()}
+    colors = sim.scene.colors
+    out = {}
+    for name, obj in sim.objects.items():
+        out[name] = pose(obj.T_world_object) | {"upright": obj.upright}
+        color = obj.liquid.color(colors)
+        if color:
+            out[name]["liquid"] = {"ml": round(obj.liquid.volume_ml, 1), "color": color,
+                                   "rgb": list(colors.colors[color])}
+    return out
 
 
 def start_servers(server: ViewerServer, meshcat: MeshcatProcess | None, info: dict) -> ScenePublisher | None:

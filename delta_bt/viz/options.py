@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from delta_bt.arguments import port, seconds
 from delta_bt.errors import ConfigError
 
 DEFAULT_PORT = 8765
@@ -11,7 +12,7 @@ DEFAULT_PORT = 8765
 
 def add_serve_options(parser: argparse.ArgumentParser) -> None:
     """--port, --host, --allow-remote: where a viewer serves."""
-    parser.add_argument("--port", type=int, default=None,
+    parser.add_argument("--port", type=port, default=None,
                         help=f"viewer port (default {DEFAULT_PORT}; 0 picks a free one)")
     parser.add_argument("--host", default=None, help="viewer address (default 127.0.0.1, this machine only)")
     parser.add_argument("--allow-remote", action="store_true",
@@ -23,7 +24,7 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--viz", action="store_true", help="serve a live page of the tree and the 3D scene")
     add_serve_options(parser)
     parser.add_argument("--wait-viewer", action="store_true", help="with --viz: start once a page is open")
-    parser.add_argument("--linger", type=float, default=0.0,
+    parser.add_argument("--linger", type=seconds, default=0.0,
                         help="with --viz: seconds to keep serving after the run (default 0)")
     parser.add_argument("--tui", action="store_true", help="draw the tree with statuses in the terminal")
 

@@ -13,6 +13,8 @@ import bisect
 import json
 from pathlib import Path
 
+from delta_bt.bt.log_codec import PATCH_SCHEMA, apply
+from delta_bt.bt.run_end import END_SCHEMA
 from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA, SNAPSHOT_SCHEMA, STATUSES, TASK_CHECK_SCHEMA, VERSION
 from delta_bt.errors import ConfigError, DeltaBTError
 from delta_bt.viz.live import start_servers, stop_servers
@@ -23,6 +25,15 @@ from delta_bt.viz.stream import LatestMessage
 
 _SNAPSHOT_KEYS = ("tick", "t", "root", "status", "behaviours")
 _HELP = "see the README, 'Watching a run', for the log's schema"
+
+
+def _verdict(end: dict) -> dict | None:
+    """The badge's verdict from a log's end record: the task check it carries, or the interruption."""
+    if end.get("outcome") == "interrupted":
+        halt = end.get("halt") or {}
+        reason = f"interrupted by {halt.get('signal', 'a stop request')} after {end.get('t', 0):.1f} s"
+        return {"success": False, "interrupted": True, "failure": {"node": "interrupted", "reason": reason}}
+    return end.get("task_check")
 
 
 class RunLogError(ConfigError):
@@ -39,10 +50,13 @@ class RunLog:
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.offsets: list[int] = []
+        #: For each snapshot, the index of the full snapshot (keyframe) its patches start from.
+        self.keyframes: list[int] = []
         self.timeline: list[dict] = []
         self.layer_lines: dict[str, list[int]] = {layer: [] for layer in GEOMETRY_LAYERS}
         self.truncated = False
         self.task_check: dict | None = None  # the verdict a finished run's log ends with
+        self.end: dict | None = None  # the log's end record: how the run ended
         try:
             with self.path.open("rb") as handle:
                 self._read(handle)
@@ -57,7 +71,7 @@ class RunLog:
             raise self.error(1, None, "the log is empty; `delta-bt run TREE --log FILE` writes a header line "
                                       "and one snapshot per tick")
         self.header = self._header(first)
-        offset, previous = len(first), {}
+        offset, previous, current, keyframe = len(first), {}, None, 0
         for number, line in enumerate(handle, start=2):
             start, offset = offset, offset + len(line)
             if not line.strip():
@@ -70,11 +84,26 @@ class RunLog:
                     return
                 raise self.error(number, None, f"not JSON ({exc.msg}); each line after the header is one "
                                                 "snapshot object") from None
-            if isinstance(snapshot, dict) and snapshot.get("schema") == TASK_CHECK_SCHEMA:
+            if isinstance(snapshot, dict) and snapshot.get("schema") == END_SCHEMA:
+                self.end = snapshot
+                self.task_check = _verdict(snapshot)
+                continue
+            if isinstance(snapshot, dict) and snapshot.get("schema") == TASK_CHECK_SCHEMA:  # logs before the end record
                 self.task_check = snapshot
                 continue
+            if isinstance(snapshot, dict) and snapshot.get("schema") == PATCH_SCHEMA:
+                if current is None or not isinstance(snapshot.get("patch"), dict):
+                    raise self.error(number, "patch", "a patch needs a snapshot before it, and a 'patch' mapping")
+                try:
+                    snapshot = apply(current, snapshot["patch"])
+                except (KeyError, TypeError, AttributeError):
+                    raise self.error(number, "patch", "the patch does not fit the snapshot before it") from None
+            else:
+                keyframe = len(self.offsets)
             self._check(snapshot, number)
+            current = snapshot
             self.offsets.append(start)
+            self.keyframes.append(keyframe)
             self.timeline.append(self._entry(snapshot, previous, number))
             previous = {i: b["status"] for i, b in snapshot["behaviours"].items()}
             for layer in snapshot.get("scene", {}).get("geometry", {}):
@@ -130,9 +159,13 @@ class RunLog:
     def snapshot(self, index: int) -> dict:
         """The snapshot at ``index`` (0-based, in file order); the last carries the log's verdict
         (``verdict``: the task check the run ended with), when it has one."""
+        first = self.keyframes[index]
         with self.path.open("rb") as handle:
-            handle.seek(self.offsets[index])
+            handle.seek(self.offsets[first])
             snapshot = json.loads(handle.readline())
+            for k in range(first + 1, index + 1):
+                handle.seek(self.offsets[k])
+                snapshot = apply(snapshot, json.loads(handle.readline())["patch"])
         if self.task_check is not None and index % len(self.offsets) == len(self.offsets) - 1:
             snapshot["verdict"] = self.task_check
         return snapshot

@@ -22,6 +22,15 @@ from delta_bt.viz.meshcat_process import MeshcatClient
 
 #: Most scene redraws per second.
 DRAW_RATE = 30.0
+#: Fixtures are drawn at most this opaque, so that the objects behind shelf boards and the fingers'
+#: contacts with dividers stay visible (meshcat's Scene panel hides them: scene > fixtures).
+FIXTURE_OPACITY = 0.35
+#: The camera's direction from the workspace's centre (the orbit target), in meshcat's camera
+#: frame (y up), and its distance in workspace radii.
+VIEW_DIRECTION = np.array([1.5, 0.9, 0.5])
+VIEW_RADII = 2.4
+#: Rings and sides of a drawn liquid body.
+LIQUID_RINGS, LIQUID_SIDES = 12, 24
 #: meshcat cylinders run along y; ours along z.
 _Y_TO_Z = geo.transform(geo.rot_x(np.pi / 2))
 _BOX_CORNERS = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
@@ -36,6 +45,58 @@ def _hex(rgba) -> int:
 
 def _matrix(pose: dict) -> np.ndarray:
     return geo.transform(geo.quat_to_matrix(np.asarray(pose["quat_wxyz"])), np.asarray(pose["position"]))
+
+
+def _shape_geometry(shape):
+    """meshcat geometry of a robot collision shape (box, cylinder or sphere)."""
+    if shape.kind == "box":
+        return g.Box(list(shape.dims))
+    if shape.kind == "cylinder":
+        return g.Cylinder(shape.dims[1], shape.dims[0])
+    return g.Sphere(shape.dims[0])
+
+
+def _shape_transform(shape) -> np.ndarray:
+    """The shape's pose in its link's frame, as meshcat draws it (its cylinders run along y)."""
+    return shape.T_link_shape @ (_Y_TO_Z if shape.kind == "cylinder" else np.eye(4))
+
+
+def camera_view(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(orbit target, camera position relative to it in meshcat's y-up camera frame), both in m,
+    that frame the workspace spanned by ``points`` (N, 3; base frame): the target at the centre of
+    their bounds, the camera :data:`VIEW_RADII` half-diagonals away (at least 0.3 m) along
+    :data:`VIEW_DIRECTION`."""
+    lo, hi = np.min(points, axis=0), np.max(points, axis=0)
+    radius = max(0.3, float(np.linalg.norm(hi - lo)) / 2)
+    return (lo + hi) / 2, VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION) * radius * VIEW_RADII
+
+
+def liquid_mesh(model, volume_ml: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """(vertices (N, 3), faces (M, 3)) of the liquid ``model`` holds upright with ``volume_ml``: the
+    cavity's inner profile from its floor to the level (object frame, m), closed top and bottom;
+    None when there is none to draw."""
+    if volume_ml <= 0.0 or not model.has_opening:
+        return None
+    level = model.liquid_height(volume_ml)
+    if level <= model.cavity_floor:
+        return None
+    z = np.linspace(model.cavity_floor, level, LIQUID_RINGS)
+    r = 0.97 * np.asarray(model.inner_radius_at(z))  # just inside the wall, so that it shows through glass
+    a = np.linspace(0.0, 2 * np.pi, LIQUID_SIDES, endpoint=False)
+    ring = np.stack([np.cos(a), np.sin(a)], axis=1)
+    sides = np.concatenate([np.column_stack([ri * ring, np.full(LIQUID_SIDES, zi)]) for ri, zi in zip(r, z)])
+    vertices = np.vstack([sides, [[0.0, 0.0, z[0]], [0.0, 0.0, z[-1]]]])
+    bottom, top = len(sides), len(sides) + 1
+    faces = []
+    for i in range(LIQUID_RINGS - 1):
+        for j in range(LIQUID_SIDES):
+            a0, a1 = i * LIQUID_SIDES + j, i * LIQUID_SIDES + (j + 1) % LIQUID_SIDES
+            faces += [[a0, a1, a1 + LIQUID_SIDES], [a0, a1 + LIQUID_SIDES, a0 + LIQUID_SIDES]]
+    last = (LIQUID_RINGS - 1) * LIQUID_SIDES
+    for j in range(LIQUID_SIDES):
+        k = (j + 1) % LIQUID_SIDES
+        faces += [[bottom, k, j], [top, last + j, last + k]]
+    return vertices, np.asarray(faces)
 
 
 class SceneState:
@@ -71,8 +132,8 @@ class SceneDrawer:
         vis.delete()
         for name, f in self.scene.fixtures.items():
             path = vis["scene/fixtures"][name.replace("/", ".")]
-            material = g.MeshLambertMaterial(color=_hex(f.color), opacity=float(f.color[3]),
-                                             transparent=f.color[3] < 1.0)
+            material = g.MeshLambertMaterial(color=_hex(f.color), opacity=min(float(f.color[3]), FIXTURE_OPACITY),
+                                             transparent=True)
             if f.kind == "box":
                 path.set_object(g.Box(list(f.dims)), material)
                 path.set_transform(f.T_world_fixture)
@@ -90,14 +151,14 @@ class SceneDrawer:
             estimated.set_object(mesh, g.MeshBasicMaterial(color=0xFF8800, wireframe=True))
             estimated.set_property("visible", False)
         for i, shape in enumerate(self.robot.model.shapes):
-            material = g.MeshLambertMaterial(color=0x9FA8B5)
-            geometry = {"box": lambda d: g.Box(list(d)), "cylinder": lambda d: g.Cylinder(d[1], d[0]),
-                        "sphere": lambda d: g.Sphere(d[0])}[shape.kind](shape.dims)
             path = vis["robot"][shape.link][f"shape{i}"]
-            path.set_object(geometry, material)
-            path.set_transform(shape.T_link_shape @ (_Y_TO_Z if shape.kind == "cylinder" else np.eye(4)))
-        vis["/Cameras/default"].set_transform(geo.transform(geo.rot_z(-0.6)))
-        vis["/Cameras/default/rotated/<object>"].set_property("position", [1.5, 0.9, 0.5])
+            path.set_object(_shape_geometry(shape), g.MeshLambertMaterial(color=0x9FA8B5))
+            path.set_transform(_shape_transform(shape))
+        points = [np.zeros(3)] + [f.T_world_fixture[:3, 3] for f in self.scene.fixtures.values()] + [
+            o.T_world_object[:3, 3] for o in self.scene.objects.values()]
+        target, position = camera_view(np.asarray(points))
+        vis["/Cameras/default"].set_transform(geo.transform(geo.rot_z(-0.6), target))
+        vis["/Cameras/default/rotated/<object>"].set_property("position", position.tolist())
         self._drawn = {}
 
     def update(self, state: SceneState) -> None:
@@ -122,11 +183,45 @@ class SceneDrawer:
                 if group == "estimated":
                     self.vis[prefix][name].set_property("visible", pose is not None)
                 self._drawn[(group, name)] = key
+        for name, pose in current.get("truth", {}).items():
+            liquid = pose.get("liquid")
+            key = None if liquid is None else (liquid["ml"], liquid["color"])
+            if name in self.scene.objects and self._drawn.get(("liquid", name)) != key:
+                self._draw_liquid(name, liquid)
+                self._drawn[("liquid", name)] = key
         for layer in GEOMETRY_LAYERS:
             key, value = state.layers.get(layer, (None, None))
             if self._drawn.get(layer, "unset") != key:
                 getattr(self, f"_draw_{layer}")(value)
                 self._drawn[layer] = key
+
+    def _draw_liquid(self, name: str, liquid: dict | None) -> None:
+        """The liquid ``name`` holds (``{"ml", "color", "rgb"}``), drawn in the object's frame."""
+        path = self.vis["scene/objects"][name]["liquid"]
+        body = None if liquid is None else liquid_mesh(self.scene.objects[name].model, liquid["ml"])
+        if body is None:
+            path.delete()
+            return
+        path.set_object(g.TriangularMeshGeometry(*body),
+                        g.MeshLambertMaterial(color=_hex(liquid["rgb"]), transparent=True, opacity=0.8))
+
+    def _draw_contact(self, contact) -> None:
+        """The contact that failed the last motion (``{"point", "bodies", "q"}``): a red ball at the
+        point and the arm, ghosted red, at the configuration where it touched."""
+        path = self.vis["plan/contact"]
+        if not contact:
+            path.delete()
+            return
+        path["point"].set_object(g.Sphere(0.012), g.MeshLambertMaterial(color=0xFF2020))
+        path["point"].set_transform(geo.transform(t=contact["point"]))
+        if contact.get("q") is None:
+            return
+        poses = self.robot.link_poses(np.asarray(contact["q"]), contact.get("width", 0.0))
+        ghost = g.MeshLambertMaterial(color=0xFF6060, transparent=True, opacity=0.3)
+        for i, shape in enumerate(self.robot.model.shapes):
+            link = path["arm"][f"shape{i}"]
+            link.set_object(_shape_geometry(shape), ghost)
+            link.set_transform(poses[shape.link] @ _shape_transform(shape))
 
     def _draw_collision_boxes(self, boxes) -> None:
         path = self.vis["plan/collision_boxes"]

@@ -1,6 +1,9 @@
 """The executive on the simulated robot: the real skills (perception, retargeted demonstrations,
 motion planning) behind a compiled tree."""
 
+import json
+from pathlib import Path
+
 import py_trees
 import pytest
 from helpers import SCENES
@@ -44,8 +47,13 @@ def test_run_cli_reports_json_and_writes_a_log(tmp_path, capsys):
     assert code == 0 and report["success"] is True and report["task"] == "tight_shelf"
     assert report["failure"] is None
     lines = [json.loads(line) for line in log.read_text().splitlines()]
-    header, snapshots, verdict = lines[0], lines[1:-1], lines[-1]  # the schema: README, "Watching a run"
-    assert verdict == {"schema": "delta-bt.task-check", "version": 1, "success": True, "failure": None}
+    header, verdict = lines[0], lines[-1]  # the schema: README, "Watching a run"
+    from delta_bt.viz.replay import RunLog
+
+    replay = RunLog(log)
+    snapshots = [replay.snapshot(i) for i in range(len(replay))]
+    assert verdict["schema"] == "delta-bt.run-end" and verdict["event"] == "end" and verdict["outcome"] == "success"
+    assert verdict["task_check"] == {"schema": "delta-bt.task-check", "version": 1, "success": True, "failure": None}
     assert header["schema"] == "delta-bt.run-log" and snapshots and "/plan/state" in snapshots[0]["blackboard"]["data"]
     assert {n["status"] for line in snapshots for n in line["behaviours"].values()} >= {"RUNNING", "SUCCESS"}
 
@@ -61,3 +69,30 @@ def test_a_tree_for_objects_its_scene_cannot_place_is_bad_input(capsys, tmp_path
     err = capsys.readouterr().err
     assert "key 'blackboard./plan/state'" in err and "compiled for mug" in err
     assert "delta-bt compile" in err and "--seed 0" in err and "Traceback" not in err
+
+
+def test_a_tree_runs_from_any_working_folder(tmp_path, monkeypatch, capsys):
+    """Its scene is found beside the tree file, else in the delta-bt folder; never in the working one."""
+    import shutil
+
+    import yaml
+
+    shipped = Path(__file__).resolve().parents[2] / "trees" / "tight_shelf.yaml"
+    data = yaml.safe_load(shipped.read_text())
+    data["tree"]["children"] = data["tree"]["children"][:1]  # face the shelf: short
+    elsewhere, beside = tmp_path / "trees", tmp_path / "mine"
+    elsewhere.mkdir()
+    beside.mkdir()
+    (elsewhere / "tree.yaml").write_text(yaml.safe_dump(data, sort_keys=False))  # scene: config/scenes/...
+    shutil.copy(SCENES / "tight_shelf.yaml", beside / "shelf.yaml")
+    (beside / "tree.yaml").write_text(yaml.safe_dump(data | {"scene": "shelf.yaml"}, sort_keys=False))
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    for tree in (elsewhere / "tree.yaml", beside / "tree.yaml"):
+        assert main(["run", str(tree), "--json"]) == 1  # it ran (facing the shelf is not the task)
+        assert json.loads(capsys.readouterr().out)["outcome"] == "failure"
+    (beside / "tree.yaml").write_text(yaml.safe_dump(data | {"scene": "nowhere.yaml"}, sort_keys=False))
+    assert main(["run", str(beside / "tree.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert f"{beside / 'tree.yaml'}: key 'scene': 'nowhere.yaml' not found (looked in {beside}" in err

@@ -66,8 +66,8 @@ def test_the_report_and_the_readme_section_are_rewritten_from_the_results(small_
     (["--method", "yodo", "--ablation", "raw_depth"], "the ablation 'raw_depth' is an ablation of ours, not of 'yodo'"),
     (["--ablation", "refine_only", "--planner", "rules"], "the rules parser makes no planning errors"),
     (["--method", "all", "--ablation", "raw_depth"], "--method all already runs every ablation"),
-    (["--trials", "0"], "key '--trials': must be at least 1, got 0"),
-    (["--workers", "0"], "key '--workers': must be at least 1"),
+    (["--trials", "0"], "argument --trials: expected a whole number >= 1, got 0"),
+    (["--workers", "0"], "argument --workers: expected a whole number >= 1"),
 ])
 def test_bad_combinations_are_bad_input(tmp_path, capsys, argv, message):
     assert main(["eval", "--out", str(tmp_path), *argv]) == 2
@@ -83,10 +83,9 @@ def test_bad_combinations_are_bad_input(tmp_path, capsys, argv, message):
     (["--planner", "replay"], "invalid choice: 'replay'"),
 ])
 def test_unknown_names_list_the_choices(tmp_path, capsys, argv, message):
-    with pytest.raises(SystemExit) as exit_:
-        main(["eval", "--out", str(tmp_path), *argv])
+    assert main(["eval", "--out", str(tmp_path), *argv]) == 2
     err = capsys.readouterr().err
-    assert exit_.value.code == 2 and message in err and "choose from" in err
+    assert message in err and "choose from" in err and len(err.strip().splitlines()) == 1
 
 
 def test_an_unwritable_out_and_bad_results_are_bad_input(tmp_path, capsys):

@@ -7,7 +7,7 @@ from helpers import OPEN_TABLE, SCENE_NAMES, SCENES
 from delta_bt import geometry as geo
 from delta_bt.eval.bench_motion import look_at, side_pick_demo
 from delta_bt.motion.checker import MotionChecker
-from delta_bt.motion.global_planner import GlobalPlannerConfig, PlanningWorker, PlanRequest, plan_joint_path
+from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import ToolIK
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.timing import DEFAULT_ACCELERATION, simplify_path, time_parameterize
@@ -186,41 +186,6 @@ def test_perturbation_retry_succeeds_where_the_estimated_pose_is_infeasible(robo
                              schedule=PerturbationSchedule(translations=(), rotations=()))
     failed = strict.plan(q_view, target.T_world_object, side_pick_demo(h))
     assert not failed.ok and len(failed.attempts) == 1 and failed.reason
-
-
-def test_worker_plans_in_another_process_and_can_be_cancelled(robot, ik):
-    scene = load_scene(SCENES / "chemical_lab.yaml")
-    cmap = build_map(object_cloud(scene.objects), 0.02, tuple(scene.fixtures.values()))
-    _, _, _, q_goal = _query(scene, robot, ik, "cylinder")
-    worker = PlanningWorker()
-    try:
-        request = PlanRequest(str(robot.directory), cmap, 0.05, None, robot.named("home"), q_goal,
-                              GlobalPlannerConfig())
-        worker.submit(request)
-        result = _wait(worker)
-        assert result is not None and result.ok
-        # RRT* refines for its whole budget: cancel stops it at once and the worker stays usable.
-        shelf = load_scene(SCENES / "tight_shelf.yaml")
-        shelf_map = build_map(object_cloud(shelf.objects), 0.02, tuple(shelf.fixtures.values()))
-        _, _, _, q_shelf = _query(shelf, robot, ik, next(iter(shelf.objects)))
-        worker.submit(PlanRequest(str(robot.directory), shelf_map, 0.05, None, robot.named("home"), q_shelf,
-                                  GlobalPlannerConfig(planner="RRTstar", time_budget_s=60.0)))
-        assert worker.poll(timeout=0.5) is None
-        worker.cancel()
-        worker.submit(request)
-        result = _wait(worker)
-        assert result is not None and result.ok
-    finally:
-        worker.close()
-
-
-def _wait(worker: PlanningWorker, seconds: float = 60.0):
-    """The worker's result, polling every 0.1 s for up to ``seconds``; None if none came."""
-    for _ in range(int(seconds / 0.1)):
-        result = worker.poll(timeout=0.1)
-        if result is not None:
-            return result
-    return None
 
 
 def test_bench_motion_json(capsys):

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 from helpers import OPEN_TABLE, SCENES
+from scripted import ScriptedRobot, side_grasp_pose
 
 from delta_bt import geometry as geo
 from delta_bt.errors import SimulationError
-from delta_bt.eval.scripted import ScriptedRobot, side_grasp_pose
 from delta_bt.motion.ik import ToolIK
 from delta_bt.motion.paths import tool_line
 from delta_bt.sim.simulator import KinematicSimulator

@@ -204,6 +204,8 @@ def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
     assert main(["demo", "parse", str(out), "--skill", "place", "--db", str(db)]) == 0
     loaded = TrajectoryDB.load(db)
     assert loaded.get("place").object == "juice_bottle" and "frame 24/24" in capsys.readouterr().err
+    assert main(["demo", "parse", str(out), "--skill", "place", "--db", str(tmp_path)]) == 2  # a folder
+    assert "is a folder; give a database file" in capsys.readouterr().err
     assert main(["demo", "parse", str(out), "--skill", "pick", "--db", str(db)]) == 2
     assert main(["demo", "parse", str(out), "--skill", "place", "--db", str(db), "--depth", "lidar"]) == 2
     err = capsys.readouterr().err
@@ -220,7 +222,6 @@ def test_mesh_database_add_canonicalises_and_lists(tmp_path, monkeypatch, capsys
     box.apply_translation((300.0, -50.0, 70.0))
     source = tmp_path / "box.stl"
     box.export(str(source))
-    monkeypatch.setattr(mesh_db, "MESH_DIR", tmp_path / "meshes")
     out = mesh_db.add_mesh(source, "tall_box", "box", scale=0.001, up="y", directory=tmp_path / "meshes")
     mesh = trimesh.load(str(out))
     lo, hi = mesh.bounds
@@ -263,3 +264,31 @@ def test_hand_detector_adapter_writes_keypoints_the_parser_reads(recorded, tmp_p
         detect_hands(folder, None)
     with pytest.raises(PerceptionError, match="WiLoR weights not found"):
         wilor_from_weights(None)
+
+
+def _package_hashes() -> dict[str, str]:
+    import hashlib
+
+    from delta_bt import config
+
+    root = config.CONFIG_ROOT.parent
+    files = [p for folder in ("delta_bt", "config") for p in (root / folder).rglob("*")
+             if p.is_file() and "__pycache__" not in p.parts]
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest() for p in files}
+
+
+def test_parsing_without_a_database_writes_the_users_never_the_package(recorded, tmp_path, monkeypatch, capsys):
+    from delta_bt.cli import main
+    from delta_bt.skills.trajectory_db import run_default
+    from delta_bt.user_data import ENVIRONMENT, trajectory_db
+
+    monkeypatch.setenv(ENVIRONMENT, str(tmp_path / "data"))
+    before = _package_hashes()
+    assert run_default() == DEFAULT_DB  # no user database yet: runs use the shipped one
+    assert main(["demo", "parse", str(recorded["pick"]), "--skill", "pick"]) == 0
+    assert _package_hashes() == before
+    user = trajectory_db()
+    assert user.parent == tmp_path / "data" and str(user) in capsys.readouterr().out
+    db = TrajectoryDB.load(user)
+    assert set(db.entries) == set(TrajectoryDB.load().entries)  # started from the shipped database
+    assert db.get("pick").source == str(recorded["pick"]) and run_default() == user

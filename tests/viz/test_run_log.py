@@ -6,7 +6,8 @@ import json
 
 import pytest
 
-from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA, TASK_CHECK_SCHEMA
+from delta_bt.bt.run_end import END_SCHEMA
+from delta_bt.bt.snapshot import GEOMETRY_LAYERS, LOG_SCHEMA
 from delta_bt.cli import main
 from delta_bt.viz.replay import Replay, RunLog
 
@@ -35,9 +36,15 @@ def test_the_terminal_view_shows_the_tree_with_statuses(cli_run):
 def test_the_log_has_a_header_and_a_snapshot_per_tick_with_the_scene(cli_run):
     _, _, log = cli_run
     lines = [json.loads(line) for line in log.read_text().splitlines()]
-    header, snapshots, verdict = lines[0], lines[1:-1], lines[-1]
-    assert verdict["schema"] == TASK_CHECK_SCHEMA and verdict["success"] is False  # what the command printed
-    assert verdict["failure"]["node"] == "task"
+    header, verdict = lines[0], lines[-1]
+    replay = RunLog(log)  # after the first snapshot, lines are patches of the one before
+    snapshots = [replay.snapshot(i) for i in range(len(replay))]
+    snapshots[-1].pop("verdict")
+    assert lines[1]["schema"] == "delta-bt.snapshot" and lines[2]["schema"] == "delta-bt.snapshot-patch"
+    assert verdict["schema"] == END_SCHEMA and verdict["event"] == "end" and verdict["outcome"] == "failure"
+    check = verdict["task_check"]  # the tree succeeded; the task check is what the command printed
+    assert verdict["status"] == "SUCCESS"
+    assert check["success"] is False and check["failure"]["node"] == "task"
     assert header["schema"] == LOG_SCHEMA and header["scene"]["name"] == "tight_shelf"
     assert [s["tick"] for s in snapshots] == list(range(1, len(snapshots) + 1))
     assert snapshots[-1]["status"] == "SUCCESS"
@@ -107,3 +114,33 @@ def test_view_of_a_bad_log_is_bad_input_naming_the_line(tmp_path, capsys, text, 
 def test_view_of_a_missing_log_is_bad_input(tmp_path, capsys):
     assert main(["view", str(tmp_path / "nothing.jsonl")]) == 2
     assert "cannot read the log" in capsys.readouterr().err
+
+
+def test_the_compact_log_replays_every_snapshot_exactly_as_the_run_saw_it(short_tree, tmp_path, monkeypatch):
+    from delta_bt.bt import log_codec
+    from delta_bt.bt.executive import run_tree
+    from delta_bt.bt.snapshot import Snapshotter
+
+    monkeypatch.setattr(log_codec, "KEYFRAME_EVERY", 7)  # keyframes and patches both, in a short run
+    live: list[str] = []
+    take = Snapshotter.take
+
+    def recording(self, root, tick, t):
+        snapshot = take(self, root, tick, t)
+        live.append(json.dumps(snapshot))  # as the run saw it, at that tick
+        return snapshot
+
+    monkeypatch.setattr(Snapshotter, "take", recording)
+    log_path = tmp_path / "run.jsonl"
+    run_tree(short_tree, max_seconds=120, log_path=log_path)
+    lines = [json.loads(line) for line in log_path.read_text().splitlines()]
+    kinds = [line["schema"] for line in lines[1:-1]]
+    assert kinds.count("delta-bt.snapshot") == -(-len(live) // 7) and "delta-bt.snapshot-patch" in kinds
+    log = RunLog(log_path)
+    assert len(log) == len(live) > 7
+    for index, text in enumerate(live):
+        replayed = log.snapshot(index)
+        replayed.pop("verdict", None)
+        assert replayed == json.loads(text), index
+    full, compact = sum(len(text) + 1 for text in live), log_path.stat().st_size
+    assert compact < full / 3  # even this short run's log is a fraction of the full snapshots

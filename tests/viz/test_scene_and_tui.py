@@ -4,6 +4,7 @@ terminal view's frames."""
 import io
 
 import numpy as np
+import pytest
 from conftest import scripted_executive, tick_until_done
 from helpers import SCENES
 
@@ -115,3 +116,71 @@ def test_the_terminal_view_redraws_in_place_on_a_terminal():
     lines = first.count("\n")
     assert second.startswith(f"\x1b[{lines}F")  # the next goes back up over it
     assert "\x1b[32m" in second and "SUCCESS" in second
+
+
+def test_the_camera_frames_the_workspace_from_its_centre():
+    from delta_bt.viz.scene_drawer import VIEW_DIRECTION, VIEW_RADII, camera_view
+
+    points = np.array([[0.0, 0.0, 0.0], [0.8, -0.4, 0.6], [0.4, 0.4, 0.0]])
+    target, position = camera_view(points)
+    np.testing.assert_allclose(target, [0.4, 0.0, 0.3])
+    half_diagonal = np.linalg.norm([0.8, 0.8, 0.6]) / 2  # 0.640 m
+    assert np.linalg.norm(position) == pytest.approx(half_diagonal * VIEW_RADII)
+    np.testing.assert_allclose(position / np.linalg.norm(position), VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION))
+    _, close = camera_view(np.zeros((1, 3)))  # one point: at least 0.3 m of radius
+    assert np.linalg.norm(close) == pytest.approx(0.3 * VIEW_RADII)
+
+
+def test_a_liquid_body_fills_the_cavity_to_its_level(catalogue):
+    import trimesh
+
+    from delta_bt.viz.scene_drawer import liquid_mesh
+
+    beaker = catalogue["beaker"]
+    vertices, faces = liquid_mesh(beaker, 60.0)
+    body = trimesh.Trimesh(vertices, faces)
+    assert body.is_watertight
+    level = beaker.liquid_height(60.0)
+    assert vertices[:, 2].min() == pytest.approx(beaker.cavity_floor) and vertices[:, 2].max() == pytest.approx(level)
+    # 3 % inside the walls: 0.97^2 of the volume, up to the 12-ring, 24-side polygon's own shortfall
+    assert abs(body.volume) * 1e6 == pytest.approx(60.0 * 0.97 ** 2, rel=0.04)
+    assert liquid_mesh(beaker, 0.0) is None
+
+
+def test_liquids_fixtures_and_a_failed_contact_are_drawn(robot):
+    from delta_bt.viz.scene_drawer import FIXTURE_OPACITY
+
+    scene = load_scene(SCENES / "chemical_lab.yaml")
+    log: list = []
+    materials: dict = {}
+
+    class Materials(Recorder):
+        def __getitem__(self, key):
+            return Materials(self.log, f"{self.path}/{key}".replace("//", "/"))
+
+        def set_object(self, geometry, material=None) -> None:
+            materials[self.path] = material
+            super().set_object(geometry)
+
+    drawer = SceneDrawer(Materials(log), scene, robot)
+    drawer.draw_static()
+    shelf = [m for p, m in materials.items() if p.startswith("/scene/fixtures/")]
+    assert shelf and all(m.transparent and m.opacity <= FIXTURE_OPACITY for m in shelf)  # see-through
+    name = next(n for n, o in scene.objects.items() if o.liquid.volume_ml > 0)
+    section = _scene_section(scene, robot, {"contact": {"point": [0.5, 0.0, 0.2], "bodies": ["finger", "shelf"],
+                                                        "q": robot.named("home").tolist(), "width": 0.05}})
+    section["truth"] = {name: pose(scene.objects[name].T_world_object) | {
+        "liquid": {"ml": 60.0, "color": "blue", "rgb": [0.1, 0.25, 0.9]}}}
+    state = SceneState()
+    state.merge(section, key=1)
+    log.clear()
+    drawer.update(state)
+    drawn = {path for op, path in log if op == "set_object"}
+    assert f"/scene/objects/{name}/liquid" in drawn and "/plan/contact/point" in drawn
+    assert sum(p.startswith("/plan/contact/arm/") for p in drawn) == len(robot.model.shapes)
+    log.clear()
+    section["truth"][name]["liquid"] = None  # poured out
+    section["geometry"] = {"contact": None}
+    state.merge(section, key=2)
+    drawer.update(state)
+    assert ("delete", f"/scene/objects/{name}/liquid") in log and ("delete", "/plan/contact") in log

@@ -188,11 +188,16 @@ function drawObjects(snapshot) {
     const est = scene.estimated[name];
     const row = el("tr");
     let error = truth ? "–" : "no truth";
-    if (est && truth) {
+    if (name === scene.held && scene.held_in_tool) {
+      // in the hand: its saved estimate is where it was picked, not where it is; say where it is held
+      const p = scene.held_in_tool.position.map((v) => (v * 1000).toFixed(0));
+      error = `in the gripper at (${p.join(", ")}) mm of the tool`;
+    } else if (est && truth) {
       const d = est.position.map((v, i) => v - truth.position[i]);
       error = `${(Math.hypot(...d) * 1000).toFixed(1)} mm`;
     }
-    row.append(el("td", "", name + (truth && truth.upright === false ? " (toppled)" : "")),
+    const liquid = truth && truth.liquid ? ` (${truth.liquid.ml.toFixed(0)} mL ${truth.liquid.color})` : "";
+    row.append(el("td", "", name + (truth && truth.upright === false ? " (toppled)" : "") + liquid),
       el("td", "", est ? "yes" : "not yet"), el("td", "", error));
     table.append(row);
   }
@@ -220,8 +225,8 @@ function draw(snapshot) {
   const badge = $("run-status");
   const verdict = snapshot.verdict;
   const status = verdict ? (verdict.success ? "SUCCESS" : "FAILURE") : snapshot.status;
-  badge.textContent = verdict && !verdict.success && verdict.failure
-    ? `FAILED at ${verdict.failure.node}` : status;
+  badge.textContent = verdict && verdict.interrupted ? "INTERRUPTED"
+    : verdict && !verdict.success && verdict.failure ? `FAILED at ${verdict.failure.node}` : status;
   badge.dataset.status = status;
   badge.className = `badge status status-${status}`;
   if (verdict && verdict.failure) badge.title = verdict.failure.reason;

@@ -1,9 +1,7 @@
-"""Hand-scripted manipulation through the simulator: pick, place and pour with fixed approach
-poses and straight-line tool motions (placo IK), no planner and no perception.
-
-It exists to exercise the simulator end to end (``delta-bt demo``, simulator tests) and as the
-reference the planned, perceived behaviour-tree runs are compared against. Object poses come
-from the simulator's ground truth: this is SIMULATION ONLY.
+"""Test helper: hand-scripted manipulation through the simulator (pick, place and pour with fixed
+approach poses and straight-line tool motions, placo IK; no planner, no perception), to exercise
+the simulator's rules. Object poses come from the simulator's ground truth: SIMULATION ONLY,
+never a reference for the method's runs.
 """
 
 from __future__ import annotations

@@ -7,6 +7,13 @@ converges to a collision-free start) are planned from the home configuration wit
 tracked with the QP IK, validated, and executed in the simulator, which reports any collision.
 The collision map is the scene's ground-truth object cloud (SIMULATION) voxelised at 2 cm plus
 the fixtures; the grasped object is checked as its mesh in the last inch.
+
+Those raw figures take the demonstration as it is. The same reachable query is then planned as
+the pick skill plans it, :class:`delta_bt.motion.last_inch.LastInchPlanner` with its grasp
+policies (facing the base, the entry laid along the walls, the fingers centred in their
+corridor, the perturbation and side retries), and executed in the simulator: ``executed_rate`` is
+the share of reachable queries whose motion was planned, validated and executed without a
+collision, ``skill_failures`` says why the others were not.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
+from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.timing import simplify_path, time_parameterize
 from delta_bt.motion.tracking import Tracker
 from delta_bt.motion.validate import validate
@@ -84,6 +92,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
     for scene_name in SCENES:
         plan_ms, pos_err, rot_err = [], [], []
         successes = executed = collided = reachable = track_failed = invalid = 0
+        skill_executed, skill_ms, skill_failures = 0, [], []
         for q in range(queries):
             scene = load_scene(config.CONFIG_ROOT / "scenes" / f"{scene_name}.yaml", seed + q)
             names = list(scene.objects)
@@ -105,14 +114,19 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
             if not checker.valid(q_start):
                 continue
             reachable += 1
+            follow_map = build_map(remove_cylinder(cloud, target.T_world_object[:2, 3],
+                                                   target.model.footprint_radius + 0.01, (-1.0, 1.0)), 0.02, fixtures)
+            done, seconds, why = _as_the_skill(scene, robot, home, target, follow_map, width, demo, planner_config)
+            skill_executed += done
+            skill_ms.append(seconds * 1e3)
+            if not done:
+                skill_failures.append(f"{scene.seed} {target.name}: {why}")
             path = plan_joint_path(checker, home, q_start, planner_config)
             plan_ms.append(path.seconds * 1e3)
             if not path.ok:
                 continue
             successes += 1
             approach = time_parameterize(path.path, robot.velocity_limits)
-            follow_map = build_map(remove_cylinder(cloud, target.T_world_object[:2, 3],
-                                                   target.model.footprint_radius + 0.01, (-1.0, 1.0)), 0.02, fixtures)
             tracked = Tracker(robot, follow_map).track(waypoints, q_start, width)
             if not tracked.ok:
                 track_failed += 1
@@ -140,8 +154,29 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
             "final_pos_err_mm_median": _percentile(pos_err, 50), "final_rot_err_deg_median": _percentile(rot_err, 50),
             "tracking_failures": track_failed, "validation_rejections": invalid,
             "executed": executed, "collision_fraction": round(collided / executed, 4) if executed else None,
+            "executed_rate": round(skill_executed / reachable, 4) if reachable else None,
+            "skill_plan_ms_median": _percentile(skill_ms, 50), "skill_failures": skill_failures,
         }
     return result
+
+
+def _as_the_skill(scene, robot, home, target, follow_map, width, demo, planner_config) -> tuple[bool, float, str]:
+    """(executed, planning time in s, why not) of the pick of ``target`` planned as the pick skill
+    plans it and executed in the simulator (SIMULATION)."""
+    planner = LastInchPlanner(robot, follow_map, width, follow_map=follow_map, target=target.model, grasp=True,
+                              global_config=planner_config)
+    started = time.perf_counter()
+    plan = planner.plan(home, target.T_world_object, demo)
+    seconds = time.perf_counter() - started  # IK, global planning, tracking and validation, every try
+    if not plan.ok:
+        return False, seconds, f"not planned: {plan.reason}"
+    sim = KinematicSimulator(scene)
+    sim.open_gripper(width)
+    for part, trajectory in (("approach", plan.approach), ("last inch", plan.follow)):
+        result = sim.execute(trajectory)
+        if not result.completed:
+            return False, seconds, f"{part} stopped: {result.reason}"
+    return True, seconds, ""
 
 
 def report(result: dict) -> str:
@@ -157,4 +192,7 @@ def report(result: dict) -> str:
                      f"{row['final_rot_err_deg_median']} deg; tracking failures {row['tracking_failures']}, "
                      f"rejected by validation {row['validation_rejections']}, executed {row['executed']}, "
                      f"fraction with a collision: {row['collision_fraction']}")
+        rate = "n/a" if row["executed_rate"] is None else f"{row['executed_rate'] * 100:.1f} %"
+        lines.append(f"  as the pick skill plans it: executed {rate} of the reachable queries, planning median "
+                     f"{row['skill_plan_ms_median']} ms" + "".join(f"\n    {why}" for why in row["skill_failures"]))
     return "\n".join(lines) + "\n"

@@ -200,6 +200,8 @@ def test_bench_motion_json(capsys):
         assert {"success_rate", "plan_ms_median", "plan_ms_p90", "plan_ms_p99", "final_pos_err_mm_median",
                 "final_rot_err_deg_median", "collision_fraction"} <= set(row)
         assert row["collision_fraction"] in (0.0, None)
+        assert row["executed_rate"] is None or 0.0 <= row["executed_rate"] <= 1.0
+        assert isinstance(row["skill_failures"], list) and "skill_plan_ms_median" in row
 
 
 def test_held_object_is_carried_by_the_checker(robot, catalogue):

@@ -137,6 +137,28 @@ def _run(args: argparse.Namespace) -> int:
     return run_command(args)
 
 
+def _export(args: argparse.Namespace) -> int:
+    from delta_bt.bt.btcpp import export_tree
+    from delta_bt.files import write_text_atomic
+    from delta_bt.planning.domain import load_domain
+
+    text = export_tree(args.tree, load_domain())
+    if args.output:
+        write_text_atomic(args.output, text)
+        print(f"wrote {args.output} (BehaviorTree.CPP v4 XML)")
+    else:
+        print(text, end="")
+    return 0
+
+
+def _import(args: argparse.Namespace) -> int:
+    from delta_bt.bt.btcpp import import_tree
+    from delta_bt.planning.domain import load_domain
+
+    print(f"wrote {import_tree(args.xml, args.output, load_domain())} (a delta-bt tree file)")
+    return 0
+
+
 def _view(args: argparse.Namespace) -> int:
     from delta_bt.viz.commands import view
 
@@ -316,6 +338,16 @@ def build_parser() -> argparse.ArgumentParser:
     add_world_options(runp)
     viz_options.add_run_options(runp)
     runp.set_defaults(func=_run)
+
+    export = commands.add_parser("export", help="write a tree file as BehaviorTree.CPP v4 XML")
+    export.add_argument("tree", help="tree file, e.g. trees/chemical_lab.yaml")
+    export.add_argument("--format", default="btcpp", choices=["btcpp"], help="btcpp: BehaviorTree.CPP v4 XML")
+    export.add_argument("-o", "--output", type=output_file, default=None, help="XML file to write (default: print it)")
+    export.set_defaults(func=_export)
+    imp = commands.add_parser("import", help="read BehaviorTree.CPP v4 XML (as export writes it) into a tree file")
+    imp.add_argument("xml", help="the XML file")
+    imp.add_argument("-o", "--output", type=output_file, required=True, help="tree file (YAML) to write")
+    imp.set_defaults(func=_import)
 
     view = commands.add_parser("view", help="replay an execution log (run --log) in the browser viewer")
     view.add_argument("log", help="a JSON Lines log written by delta-bt run --log")

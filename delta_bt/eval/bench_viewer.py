@@ -9,7 +9,10 @@ alternate between three set-ups, in one process and one run:
 * ``viewer``: the live viewer's observer (a snapshot per tick, published to the page stream and
   the 3D scene) with one page reading the stream (a separate process, as a browser is) and
   meshcat's server drawing;
-* ``viewer_stalled``: the same, plus a page that connected and never reads.
+* ``viewer_stalled``: the same, plus a page that connected and never reads;
+* ``groot2``: the Groot2 server's observer (a snapshot per tick, statuses and the tree kept for
+  the protocol) with a Groot2 client (a separate process) asking for the statuses 20 times a
+  second, as Groot2 polls a running tree.
 
 Each tick is followed by the executive's tick period (10 ms sleep), as in ``run_tree``: the
 viewer's threads (page stream, meshcat drawing) run in those pauses as they do in a real run. The
@@ -44,7 +47,7 @@ from delta_bt.planning.refine import plan_instruction
 from delta_bt.viz.live import LiveViewer, Watch
 from delta_bt.world.scene import load_scene
 
-MODES = ("none", "viewer", "viewer_stalled")
+MODES = ("none", "viewer", "viewer_stalled", "groot2")
 ROUNDS = 3
 #: A page in its own process: reads the stream to its end, prints how many snapshots it got.
 _READER = """
@@ -54,6 +57,18 @@ with urllib.request.urlopen(sys.argv[1] + "events") as stream:
     for line in stream:
         count += line.startswith(b"data:")
 print(count)
+"""
+#: Groot2's side in its own process: the full tree once, then the statuses every 50 ms until killed.
+_GROOT2 = """
+import struct, sys, time, zmq
+socket = zmq.Context().socket(zmq.REQ)
+socket.connect(f"tcp://127.0.0.1:{sys.argv[1]}")
+n = 0
+for kind in "T" + "S" * 10**7:
+    n += 1
+    socket.send_multipart([struct.pack("<BBI", 2, ord(kind), n)])
+    socket.recv_multipart()
+    time.sleep(0.05)
 """
 
 
@@ -88,6 +103,11 @@ def run(ticks: int = 200) -> dict:
     reader = subprocess.Popen([sys.executable, "-c", _READER, viewer.url], stdout=subprocess.PIPE, text=True)
     viewer.server.wait_for_page(30.0)
     watch = Watch(viewer)
+    from delta_bt.viz.groot2 import Groot2Server, free_port_pair
+
+    groot2 = Groot2Server(free_port_pair())
+    groot2_watch = Watch(groot2)
+    client = subprocess.Popen([sys.executable, "-c", _GROOT2, str(groot2.port)])
     home = sim.joint_positions()
     count = 0
     stalled = None
@@ -108,13 +128,17 @@ def run(ticks: int = 200) -> dict:
                     t1 = time.perf_counter()
                     tick_s.append(t1 - t0)
                     if mode != "none":
-                        watch(executive, skills, None, count)
+                        (groot2_watch if mode == "groot2" else watch)(executive, skills, None, count)
                         observe_s[mode].append(time.perf_counter() - t1)
                     time.sleep(TICK_PERIOD)
                 rates[mode].append(ticks / (time.perf_counter() - started))
         published, drawn = viewer.stream.version, viewer.publisher.draws if viewer.publisher else 0
         scene_error = viewer.publisher.error if viewer.publisher else ""
+        groot2_requests = groot2.requests
     finally:
+        client.kill()
+        client.wait(10)
+        groot2.close()
         viewer.close(drain=5.0)
         if stalled is not None:
             stalled.close()
@@ -131,7 +155,7 @@ def run(ticks: int = 200) -> dict:
         "tick_us_median": round(1e6 * statistics.median(tick_s), 1),
         "observer_us_median": {m: round(1e6 * statistics.median(v), 1) for m, v in observe_s.items()},
         "snapshots_published": published, "snapshots_received_by_page": int(received or 0),
-        "scene_draws": drawn, "scene_error": scene_error,
+        "scene_draws": drawn, "scene_error": scene_error, "groot2_requests_served": groot2_requests,
     }
 
 
@@ -142,7 +166,8 @@ def report(result: dict) -> str:
              f"{result['ticks_per_block']} ticks per set-up, {result['tick_period_ms']:.0f} ms tick period "
              f"(medians of the rounds); a tick takes {result['tick_us_median']:.0f} us:",
              f"  no viewer:                     {rate['none']:.1f} ticks/s"]
-    for mode, label in (("viewer", "viewer attached, page reading"), ("viewer_stalled", "viewer + a stalled page")):
+    for mode, label in (("viewer", "viewer attached, page reading"), ("viewer_stalled", "viewer + a stalled page"),
+                        ("groot2", "Groot2 client polling (20 Hz)")):
         lines.append(f"  {label + ':':<31}{rate[mode]:.1f} ticks/s ({-100 * cost[mode]:+.1f} % tick rate), "
                      f"observer {observe[mode]:.0f} us per tick")
     lines.append(f"  the page received {result['snapshots_received_by_page']} of {result['snapshots_published']} "

@@ -33,15 +33,30 @@ def watching(args: argparse.Namespace, world=None) -> Iterator[Watch | None]:
     viewer show a simulation's truth beside the estimates."""
     if not args.viz:
         used = [flag for flag, value in (("--port", args.port), ("--host", args.host),
-                                         ("--allow-remote", args.allow_remote),
+                                         ("--allow-remote", args.allow_remote and not args.groot2),
                                          ("--wait-viewer", args.wait_viewer), ("--linger", args.linger)) if value]
         if used:
             raise ConfigError(f"{used[0]} belongs to the live viewer: add --viz", key=used[0])
+    if args.groot2_port is not None and not args.groot2:
+        raise ConfigError("--groot2-port belongs to --groot2: add it", key="--groot2-port")
     views: list = []
     viewer = None
+    groot2 = None
+    if args.groot2:
+        from delta_bt.viz.groot2 import DEFAULT_PORT, Groot2Server
+
+        groot2 = Groot2Server(args.groot2_port or DEFAULT_PORT, args.allow_remote)
+        views.append(groot2)  # first: a port in use is refused before the viewer starts
+        where = "every interface" if args.allow_remote else "127.0.0.1"
+        print(f"groot2: serving on {where}:{groot2.port} (and {groot2.port + 1})", file=sys.stderr, flush=True)
     if args.viz:
         host, port = serving(args)
-        viewer = LiveViewer(host, port, args.allow_remote, title=_title(args.tree), world=world).start()
+        try:
+            viewer = LiveViewer(host, port, args.allow_remote, title=_title(args.tree), world=world).start()
+        except BaseException:
+            if groot2 is not None:
+                groot2.close()
+            raise
         views.append(viewer)
         print(f"viewer: {viewer.url}", file=sys.stderr, flush=True)
     if args.tui:
@@ -56,6 +71,8 @@ def watching(args: argparse.Namespace, world=None) -> Iterator[Watch | None]:
     finally:
         if viewer is not None:
             viewer.close(linger=args.linger if finished else 0.0)
+        if groot2 is not None:
+            groot2.close()
 
 
 def view(args: argparse.Namespace) -> int:

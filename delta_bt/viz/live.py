@@ -145,8 +145,9 @@ class Watch:
         self._started = 0.0
 
     def __call__(self, executive, skills, state, tick: int) -> None:
-        if self.snapshots is None:
-            self.snapshots = Snapshotter(skills)
+        if self.snapshots is None:  # the scene section only when a view shows it
+            scene = any(getattr(view, "needs_scene", True) for view in self.views)
+            self.snapshots = Snapshotter(skills if scene else None)
             self._started = time.perf_counter()
             for view in self.views:
                 view.attach(skills)

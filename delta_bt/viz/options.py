@@ -27,6 +27,10 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--linger", type=seconds, default=0.0,
                         help="with --viz: seconds to keep serving after the run (default 0)")
     parser.add_argument("--tui", action="store_true", help="draw the tree with statuses in the terminal")
+    parser.add_argument("--groot2", action="store_true",
+                        help="serve the running tree to Groot2 (BehaviorTree.CPP's Groot2 protocol, ZeroMQ)")
+    parser.add_argument("--groot2-port", type=port, default=None,
+                        help="with --groot2: its port (default 1667; the next one is its publisher)")
 
 
 def serving(args: argparse.Namespace) -> tuple[str, int]:

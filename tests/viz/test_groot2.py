@@ -133,3 +133,58 @@ def test_a_groot2_port_in_use_is_one_line_and_exit_2(short_tree):
 def test_groot2_options_need_groot2(short_tree, argv, message, capsys):
     assert main(["run", str(short_tree), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def _uid_nodes(xml: bytes) -> list:
+    return [e for e in ET.fromstring(xml).find("BehaviorTree").iter() if e.get("_uid")]
+
+
+def _plan_shape(xml: bytes) -> list[tuple[str, str]]:
+    """(tag, name) of every node under the plan's sequence, in order: what both servers share."""
+    plan = next(e for e in ET.fromstring(xml).iter("Sequence") if e.get("name") == "plan")
+    return [(e.tag, e.get("name", "")) for e in plan.iter()]
+
+
+def test_our_replies_have_the_form_of_behaviortree_cpps_own_publisher():
+    """BehaviorTree.CPP's Groot2Publisher (through behaviortreepy) and ours, for the same plan: the
+    same reply headers, tree XML (every node with a _uid; the plan's nodes alike) and status
+    records (one uid and status per node of the tree sent)."""
+    import behaviortreepy as bt
+
+    from delta_bt.bt.btcpp import LEAVES, to_xml
+    from delta_bt.bt.yaml_io import to_data
+
+    executive = scripted_executive(fail_first="no action")  # every skill succeeds
+    snapshots = tick_until_done(executive, Snapshotter())
+    xml = ET.fromstring(to_xml({"tree": to_data(executive.children[0]), "blackboard": {}}))
+    for element in xml.iter():  # behaviortreepy declares no ports: they go into the names (see test_btcpp)
+        if element.tag in LEAVES:
+            element.set("name", f"{element.attrib.pop('action')} {element.attrib.pop('args')}")
+    factory = bt.BehaviorTreeFactory()
+    for node_id, (_, kind, _) in LEAVES.items():
+        register = factory.register_simple_condition if kind == "Condition" else factory.register_simple_action
+        register(node_id, lambda node: bt.NodeStatus.SUCCESS)
+    tree = factory.create_tree_from_text(ET.tostring(xml, encoding="unicode"))
+    theirs_port, ours = free_port_pair(), Groot2Server(free_port_pair())
+    publisher = bt.Groot2Publisher(tree, theirs_port)
+    tree.tick_while_running()
+    for snapshot in snapshots:
+        ours.show(snapshot)
+    replies = {}
+    try:
+        for name, port in (("theirs", theirs_port), ("ours", ours.port)):
+            client = Client(port)  # asserts the 22-byte reply header echoing the request
+            try:
+                replies[name] = {kind: client.ask(kind)[1] for kind in "TS"}
+            finally:
+                client.close()
+    finally:
+        ours.close()
+        del publisher
+    for name, reply in replies.items():
+        uids = {int(e.get("_uid")) for e in _uid_nodes(reply["T"])}
+        status = decode_status(reply["S"])
+        assert len(reply["S"]) == 3 * len(uids) and set(status) == uids, name
+        assert all(code % 10 == 2 for code in status.values()), name  # all succeeded (BT.CPP: idle after success)
+    theirs, mine = (_plan_shape(replies[name]["T"]) for name in ("theirs", "ours"))
+    assert [tag for tag, _ in theirs] == [tag for tag, _ in mine] and len(theirs) > 20

@@ -193,7 +193,7 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
     if log is not None:
         log.write(json.dumps(log_header(path, instruction, scene, skills.robot, opened.backend, stack)
                              | {"trajectories": str(trajectories)}) + "\n")
-    halted = None
+    halted, timed_out = None, ""
     if stop is not None:
         stop.on_cancel(skills.arm.freeze)  # the arm stops at once, wherever the tick loop is
     try:
@@ -215,6 +215,10 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
                 time.sleep(TICK_PERIOD)
         if stop is not None and stop.is_set() and executive.status in (Status.RUNNING, Status.INVALID):
             halted = halt(executive, skills.arm, stop.signal, stop.at)
+        elif executive.status == Status.RUNNING:  # out of time: the running skill is stopped, not left moving
+            skills.arm.freeze()
+            executive.stop(Status.INVALID)
+            timed_out = f"timed out after {max_seconds:g} s"
     except KeyboardInterrupt:  # without a stop request (a library caller): halt, then let it through
         halted = halt(executive, skills.arm, "SIGINT", None)
         _close(log, end_record(executive.status, "interrupted", ticks, time.perf_counter() - started, halted))
@@ -225,7 +229,7 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
                                time.perf_counter() - started))
         log = None
         raise
-    failure = "" if executive.status == Status.SUCCESS else (executive.feedback_message or "timed out")
+    failure = "" if executive.status == Status.SUCCESS else (timed_out or executive.feedback_message or "timed out")
     if halted is not None:
         failure = f"interrupted by {halted.signal}"
     result = RunResult(executive.status, failure, time.perf_counter() - started, scene, skills, ticks,

@@ -96,3 +96,16 @@ def test_a_tree_runs_from_any_working_folder(tmp_path, monkeypatch, capsys):
     assert main(["run", str(beside / "tree.yaml")]) == 2
     err = capsys.readouterr().err
     assert f"{beside / 'tree.yaml'}: key 'scene': 'nowhere.yaml' not found (looked in {beside}" in err
+
+
+def test_a_run_out_of_time_stops_its_skill_and_the_arm(tmp_path):
+    import time
+
+    shipped = Path(__file__).resolve().parents[2] / "trees" / "tight_shelf.yaml"
+    world = OpenedWorld(real_time=True)  # a moving arm takes its time: the budget ends mid-run
+    result = run_tree(shipped, max_seconds=1.5, world=world)
+    assert result.status == Status.INVALID and result.failure == "timed out after 1.5 s"
+    assert result.skills.arm.halted and result.halted is None  # stopped, not interrupted
+    before = world.truth.sim.joint_positions()
+    time.sleep(0.5)
+    assert (world.truth.sim.joint_positions() == before).all()  # nothing moves the arm any more

@@ -108,7 +108,7 @@ class CarrySkills:
                 T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
         plan = planner.plan(self.arm.joint_positions(), T_base_ref, T_ref_tool)
         self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
-        self._note_contact(plan)
+        self._note_contact(plan.collisions)
         if not plan.ok:
             return False, f"{what}: {plan.reason}"
         # on the way the held container stays within its carry tilt; the last inch tilts it as demonstrated

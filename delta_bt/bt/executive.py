@@ -194,10 +194,10 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
         log.write(json.dumps(log_header(path, instruction, scene, skills.robot, opened.backend, stack)
                              | {"trajectories": str(trajectories)}) + "\n")
     halted, timed_out = None, ""
-    if stop is not None:
-        stop.on_cancel(skills.arm.freeze)  # the arm stops at once, wherever the tick loop is
+    stop = stop if stop is not None else StopRequest()  # a caller's, or one nobody sets
+    stop.on_cancel(skills.arm.freeze)  # the arm stops at once, wherever the tick loop is
     try:
-        while time.perf_counter() - started < max_seconds and not (stop is not None and stop.is_set()):
+        while time.perf_counter() - started < max_seconds and not stop.is_set():
             executive.tick_once()
             ticks += 1
             if log is not None:
@@ -209,11 +209,8 @@ def run_tree(path: str | Path, seed: int | None = None, max_seconds: float = 600
                 observer(executive, skills, board.get(STATE), ticks)
             if executive.status != Status.RUNNING:
                 break
-            if stop is not None:
-                stop.wait(TICK_PERIOD)
-            else:
-                time.sleep(TICK_PERIOD)
-        if stop is not None and stop.is_set() and executive.status in (Status.RUNNING, Status.INVALID):
+            stop.wait(TICK_PERIOD)
+        if stop.is_set() and executive.status in (Status.RUNNING, Status.INVALID):
             halted = halt(executive, skills.arm, stop.signal, stop.at)
         elif executive.status == Status.RUNNING:  # out of time: the running skill is stopped, not left moving
             skills.arm.freeze()

@@ -169,11 +169,9 @@ class RobotSkills(RobotView, CarrySkills):
             self._remember_contact(result.contact, self.arm.joint_positions())
         return (True, "") if result.completed else (False, f"{what}: {result.reason}")
 
-    def _note_contact(self, failed) -> None:
-        """Keep the collision that failed a plan (its attempts) or a validation (its violations)."""
-        found = getattr(failed, "attempts", None)
-        violations = [a.collision for a in found if a.collision is not None] if found is not None else [
-            v for v in failed if v.kind == "collision"]
+    def _note_contact(self, violations) -> None:
+        """Keep the last collision among a validation's ``violations`` (or a plan's ``collisions``)."""
+        violations = [v for v in violations if v.kind == "collision"]
         if violations and violations[-1].contact is not None:
             self._remember_contact(violations[-1].contact, violations[-1].q)
 
@@ -309,7 +307,7 @@ class RobotSkills(RobotView, CarrySkills):
             if plan.ok and (width == widths[-1] or not self.arm.open_gripper(width).reason):
                 break
         self.last_waypoints = (T_obj @ demo, plan.waypoints)
-        self._note_contact(plan)
+        self._note_contact(plan.collisions)
         if not plan.ok:
             return False, f"pick {name}: {plan.reason}"
         if self.arm.gripper_width() > width + 1e-4:  # a wider try opened the fingers, then failed

@@ -97,6 +97,11 @@ class MotionPlan:
     plan_seconds: float = 0.0
 
     @property
+    def collisions(self) -> list[Violation]:
+        """The collisions that failed its attempts' validations, in order."""
+        return [a.collision for a in self.attempts if a.collision is not None]
+
+    @property
     def reason(self) -> str:
         """Why planning failed, or '': how many attempts failed at each stage, most first, each
         with the first such attempt's reason (:func:`summarise`)."""

@@ -71,3 +71,21 @@ retreat:
   pick: [[0.12, 0.0], [0.06, 0.0]]
   # ... and after a release, back and up out of the way as far as the space allows.
   release: [[0.12, 0.0], [0.08, 0.0], [0.08, 0.06], [0.06, 0.1], [0.04, 0.15]]
+clear:
+  # m, a grasp's approach runs this far from the object's centre towards the robot's base: the
+  # pick demonstration starts 10-12 cm back, and the gripper's body is as far again behind the
+  # fingertips, above the table.
+  corridor_length: 0.15
+  # m, half the open hand's width across its approach: the 106 mm stroke and a 10 mm finger each
+  # side, less a millimetre.
+  hand_half_width: 0.062
+  # m, an object set aside keeps this from every other object, the target and the corridor (the
+  # perceived poses are a few millimetres off; the hand sets it down within a centimetre).
+  keep: 0.02
+  # m, a spot set aside on a location stands this far inside its edge, its footprint included.
+  edge_margin: 0.01
+  # m, the spacing of the spots tried.
+  grid_step: 0.01
+  # m, off its location an object is parked within this range of distances from the robot's
+  # base: the Gen3 sets a bottle down comfortably 0.35-0.65 m out (its reach is 0.9 m).
+  park_reach: [0.35, 0.65]

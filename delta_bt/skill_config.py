@@ -64,6 +64,18 @@ class RetreatPolicy:
 
 
 @dataclass(frozen=True)
+class ClearPolicy:
+    """See ``config/skills.yaml``: clear (m)."""
+
+    corridor_length: float
+    hand_half_width: float
+    keep: float
+    edge_margin: float
+    grid_step: float
+    park_reach: tuple[float, float]
+
+
+@dataclass(frozen=True)
 class SkillConfig:
     """All the skill policies' numbers (``config/skills.yaml``)."""
 
@@ -72,6 +84,7 @@ class SkillConfig:
     place: PlacePolicy
     carry: CarryPolicy
     retreat: RetreatPolicy
+    clear: ClearPolicy
 
 
 @lru_cache(maxsize=4)

@@ -136,7 +136,10 @@ class CarrySkills:
         ok, why = self._move_away(RELEASE_RETREATS, checker, f"{what}: retreat")
         if not ok:
             return False, why
-        return self._verify_standing(name, self.memory.poses[name], location, what)
+        ok, why = self._verify_standing(name, self.memory.poses[name], location, what)
+        if ok and self.memory.parked:  # the hand is free: what was moved out of a grasp's way goes back
+            return self._put_back_parked(what)
+        return ok, why
 
     def _verify_standing(self, name: str, T_expected: np.ndarray, location: str, what: str) -> tuple[bool, str]:
         """Look again: ``name`` must be seen standing upright where it was left (within

@@ -17,7 +17,8 @@ into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
 
 The skills with an object in the gripper (place, place back, place in front, pour) are in
 :mod:`delta_bt.bt.carry_skills`; what the robot sees and keeps of its views (the collision map,
-its own pixels and points) in :mod:`delta_bt.bt.robot_view`.
+its own pixels and points) in :mod:`delta_bt.bt.robot_view`; moving a neighbour out of a grasp's
+way in :mod:`delta_bt.bt.making_room`.
 
 Every trajectory is validated before it is sent to the robot (:mod:`delta_bt.motion.validate`).
 """
@@ -25,14 +26,15 @@ Every trajectory is validated before it is sent to the robot (:mod:`delta_bt.mot
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.bt.carry_skills import TRANSIT_MARGIN, CarrySkills
+from delta_bt.bt.making_room import MakingRoom
+from delta_bt.bt.memory import Memory
 from delta_bt.bt.perception_stack import PerceptionStack
-from delta_bt.bt.robot_view import SECOND_VIEW_AGREE, RobotView
+from delta_bt.bt.robot_view import FRAMES_PER_LOOK, SECOND_VIEW_AGREE, RobotView
 from delta_bt.bt.skill_table import SKILLS
 from delta_bt.bt.views import LOOK_RETRY_BACK
 from delta_bt.cancel import CancelToken
@@ -79,29 +81,7 @@ def grasp_openings(diameter: float, stroke: float, transparent: bool = True) -> 
     return (wide, least) if transparent and wide > least + 1e-6 else (least,)
 
 
-@dataclass
-class Memory:
-    """What the robot has seen: saved object poses, the accumulated point cloud, its grasp."""
-
-    poses: dict[str, np.ndarray] = field(default_factory=dict)
-    cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    #: The camera position each of ``cloud``'s points was seen from (N, 3; base frame, m).
-    eyes: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    held: str | None = None
-    T_tool_held: np.ndarray | None = None
-    picked_from: dict[str, np.ndarray] = field(default_factory=dict)
-    #: Where (location name) each object was last picked up, and last let go.
-    picked_at: dict[str, str] = field(default_factory=dict)
-    released_at: dict[str, str] = field(default_factory=dict)
-    #: Glasses seen, but not looked for, from a view with nothing in the gripper (name -> pose):
-    #: a later look past what the robot holds is checked against them (``RobotView._glimpse``).
-    glimpses: dict[str, np.ndarray] = field(default_factory=dict)
-    #: Objects let go where they were to stand and not seen there since: their saved pose is
-    #: where the hand meant to leave them, off by the error of their pose in the hand.
-    unseen_since_release: set[str] = field(default_factory=set)
-
-
-class RobotSkills(RobotView, CarrySkills):
+class RobotSkills(RobotView, CarrySkills, MakingRoom):
     """Skills on a world's robot and camera, for a scene's environment.
 
     Args:
@@ -270,7 +250,10 @@ class RobotSkills(RobotView, CarrySkills):
         ok, why = self._view(action.args[1], back=LOOK_RETRY_BACK * attempt)
         if not ok:
             return False, why
-        result = self._locate(name, action.args[1])
+        for _ in range(FRAMES_PER_LOOK):  # each a new frame of the view
+            result = self._locate(name, action.args[1])
+            if result.found:
+                break
         if not result.found:
             return False, f"lookfor {name}: {result.reason}"
         if self.memory.held is None:
@@ -308,8 +291,8 @@ class RobotSkills(RobotView, CarrySkills):
                 break
         self.last_waypoints = (T_obj @ demo, plan.waypoints)
         self._note_contact(plan.collisions)
-        if not plan.ok:
-            return False, f"pick {name}: {plan.reason}"
+        if not plan.ok:  # a neighbour in the way is moved aside (:mod:`delta_bt.bt.making_room`)
+            return self._blocked(action, attempt, f"pick {name}: {plan.reason}")
         if self.arm.gripper_width() > width + 1e-4:  # a wider try opened the fingers, then failed
             self.arm.open_gripper(width)
         for trajectory, checker_map, what in ((plan.approach, self._map(without=name), "approach"),

@@ -69,6 +69,11 @@ GLASS_NEAR = 0.075
 SECOND_VIEW_AGREE = 0.05
 
 
+#: A look for an object, and a glimpse of each glass, takes this many frames of the view before
+#: it gives up: a detector misses a glass in one frame in 25 (``config/perception.yaml``,
+#: ``open_vocab``), and a glass missed is a glass the arm may walk into (the depth alone shows it
+#: poorly), or a look tried again from farther back, where it is placed less well.
+FRAMES_PER_LOOK = 2
 #: An object just let go stands in the map this much (m) wider until it is seen again: where it
 #: stands is where the hand meant to leave it, off by its pose in the hand (a glass's up to a
 #: centimetre, its outline-based estimate before the grasp).
@@ -233,11 +238,14 @@ class RobotView:
 
     def _glimpse(self, location: str) -> None:
         """Locate in the current view, where nothing is in the gripper, every glass not yet located
-        or glimpsed (:attr:`Memory.glimpses`): a glass that the robot later looks for past what it
-        holds (the pour's container) has its foot hidden there, and is placed 2-3 cm off along the
-        view, while seen with a free hand it is placed to a few millimetres."""
+        or glimpsed (:attr:`Memory.glimpses`), in up to :data:`FRAMES_PER_LOOK` captures: a glass
+        that the robot later looks for past what it holds (the pour's container) has its foot
+        hidden there, and is placed 2-3 cm off along the view, while seen with a free hand it is
+        placed to a few millimetres."""
         for other, model in self.models.items():
-            if model.transparent and other not in self.memory.poses and other not in self.memory.glimpses:
+            for _ in range(FRAMES_PER_LOOK if model.transparent else 0):  # each look a new capture
+                if other in self.memory.poses or other in self.memory.glimpses:
+                    break
                 seen = self._locate(other, location, add=False)
                 if seen.found:
                     self.memory.glimpses[other] = seen.pose

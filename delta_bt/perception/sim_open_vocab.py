@@ -7,7 +7,9 @@ database model (size and colour; :class:`delta_bt.perception.segmentation.Classi
 a glass object, the image's transparent regions (the learned-stereo stand-in's network finds them),
 split where their depth or outline shows two objects, each sized in the image against the model
 standing where the region meets a known support; either way, whether a proposal looks like glass
-against whether the named object is glass. The segmenter's part: an opaque object's outline drawn
+against whether the named object is glass; and among the proposals that fit, the prompt's colour
+words ("red cup": the glass whose liquid shows red; :mod:`delta_bt.perception.colour_cue`). The
+segmenter's part: an opaque object's outline drawn
 on the image (GrabCut from the cluster), a glass one's the region itself.
 Its errors follow the error model of ``config/perception.yaml`` (``open_vocab``): a detection is
 missed with a probability that is higher for glass; when a second instance fits the prompt nearly
@@ -64,6 +66,13 @@ IN_VIEW = 0.5
 #: A transparent region whose depth falls into parts this far apart (m) is also proposed part by part.
 SPLIT_GAP = 0.03
 
+
+#: Cost of an accepted proposal that shows none of the prompt's colour words, where another shows
+#: them: a detector's text matching reads "red" in "red cup" (:mod:`delta_bt.perception.colour_cue`).
+COLOUR_WEIGHT = 0.5
+#: The prompt's colour counts only where some accepted proposal shows it on this many pixels (a
+#: glass's liquid seen at 0.5 m covers hundreds; an empty glass shows no hue).
+MIN_COLOUR_PX = 60
 
 #: How many of the best-fitting opaque clusters are outlined on the image and scored again there.
 OUTLINED = 4
@@ -178,6 +187,9 @@ class SimOpenVocabSegmenter(Segmenter):
         self.proposals = ClassicalSegmenter(fixtures=fixtures, ambiguity_margin=0.0)
         self.rng = np.random.default_rng(seed)
         self.last_reason = ""
+        from delta_bt.world.liquids import load_color_table
+
+        self.colours = load_color_table().colors  # the colour words a prompt may hold
 
     def mask(self, frame, depth, target, model, hidden=None, roi=None):
         hidden = np.zeros(depth.shape, bool) if hidden is None else hidden
@@ -187,6 +199,7 @@ class SimOpenVocabSegmenter(Segmenter):
             where = "where it was expected" if roi is not None else "in view"
             self.last_reason = f"'{target}' is not detected here (no instance of its size {where})"
             return None
+        ranked = self._by_colour(frame.left, target, ranked)
         miss = self.errors.miss_transparent if model.transparent else self.errors.miss_opaque
         if self.rng.random() < miss:
             self.last_reason = f"'{target}' is not detected here (a missed detection)"
@@ -198,6 +211,30 @@ class SimOpenVocabSegmenter(Segmenter):
         mask = promptable_mask(chosen, model.transparent, self.errors)
         return mask if mask.any() else None
 
+    def _by_colour(self, rgb: np.ndarray, target: str, ranked: list[tuple[float, np.ndarray]]
+                   ) -> list[tuple[float, np.ndarray]]:
+        """``ranked`` with the proposals whose fit is accepted (at most the maximum cost) ranked
+        again by the prompt's colour words as well: each costs :data:`COLOUR_WEIGHT` times the
+        share of the colour's pixels that it lacks against the proposal holding most of them (two
+        proposals of one glass, both around its liquid, cost the same; another glass, without
+        that liquid, the whole weight). Unchanged when the prompt names no colour or no accepted
+        proposal shows it (:data:`MIN_COLOUR_PX`: a poured-out glass is still found by its
+        shape). The colour re-ranks; it never makes a misfit acceptable."""
+        from delta_bt.perception.colour_cue import colour_pixels, prompt_colours
+
+        directions = prompt_colours(target, self.colours)
+        accepted = [c for c in ranked if c[0] <= self.proposals.max_cost]
+        if not directions or not accepted:
+            return ranked
+        shows = np.logical_and.reduce([colour_pixels(rgb, d) for d in directions])
+        counts = [float((mask & shows).sum()) for _, mask in accepted]
+        best = max(counts)
+        if best < MIN_COLOUR_PX:
+            return ranked
+        rescored = sorted(((cost + COLOUR_WEIGHT * (1.0 - count / best), mask)
+                           for (cost, mask), count in zip(accepted, counts)), key=lambda c: c[0])
+        return rescored + ranked[len(accepted):]
+
     def _ranked(self, frame, depth, target, model, hidden) -> list[tuple[float, np.ndarray]]:
         """The clusters ranked by their fit to the prompt: size and colour, and whether they look
         like glass as the prompt's object is or is not (the image's transparency, as a detector sees
@@ -206,7 +243,7 @@ class SimOpenVocabSegmenter(Segmenter):
 
         glass = (transparency(frame) > 0.5) & ~hidden  # not what the robot holds
         if model.transparent:  # glass: the image's transparent regions are the proposals
-            ranked = self._glass_regions(frame, depth, glass, model, hidden)
+            ranked = self._glass_regions(frame, depth, glass, model, hidden, target)
         else:  # an opaque one is not made of glass: clusters of the pixels that do not look like it
             # (a bottle set down in front of a glass one touches it in depth, the glass's depth
             # spreading along the view, but not in the image's colours)
@@ -239,27 +276,36 @@ class SimOpenVocabSegmenter(Segmenter):
             out.append((cost, cluster))
         return out
 
-    def _glass_regions(self, frame, depth, glass, model, hidden) -> list[tuple[float, np.ndarray]]:
+    def _glass_regions(self, frame, depth, glass, model, hidden, target: str = ""
+                       ) -> list[tuple[float, np.ndarray]]:
         """Each connected transparent region of the image, and its parts (:meth:`_split`), as (cost,
         mask): how badly its size in the image (box and area) fits ``model`` standing where the region meets a known
-        support (:meth:`_misfit`), and its distance from the image's centre."""
+        support (:meth:`_misfit`), and its distance from the image's centre. Where the prompt
+        (``target``) names a colour, also the part of each region that the glass would cover
+        standing under a liquid of that colour seen in it (:meth:`_liquid_standing`): a detector
+        prompted "red cup" boxes the red it sees, where two glasses overlap in the image too."""
+        from delta_bt.perception.colour_cue import prompt_colours
+
         count, labels, stats, _ = cv2.connectedComponentsWithStats(glass.astype(np.uint8), connectivity=8)
         out = []
         h, w = glass.shape
+        directions = prompt_colours(target, self.colours) if model.has_opening else []
         for label in range(1, count):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
             whole = labels == label
-            hypotheses = [(part, standing) for part in self._split(frame, depth, whole)
+            hypotheses = [(part, standing, False) for part in self._split(frame, depth, whole)
                           for standing in self._silhouettes(frame, part, model, hidden)]
-            for part, (silhouette, base) in hypotheses:
-                if any(continues_past(part, whole, depth, frame.K, frame.T_base_left, base[:2],
-                                        2 * model.footprint_radius, above=up) for up in (False, True)):
+            hypotheses += [(whole & standing[0], standing, True)
+                           for standing in self._liquid_standing(frame, whole, model, directions)]
+            for part, (silhouette, base), by_liquid in hypotheses:
+                if not by_liquid and any(continues_past(part, whole, depth, frame.K, frame.T_base_left, base[:2],
+                                                        2 * model.footprint_radius, above=up) for up in (False, True)):
                     continue  # the part's lowest pixels are not a foot (or its top not a top): its object goes on
                 # the part, and of it what the object standing at its foot would cover when the rest
                 # lies behind: the front one of two glasses that overlap in the image
-                behind = in_front(part, silhouette, depth, frame.K, frame.T_base_left, base[:2],
-                                   2 * model.footprint_radius)
+                behind = [] if by_liquid else in_front(part, silhouette, depth, frame.K, frame.T_base_left,
+                                                       base[:2], 2 * model.footprint_radius)
                 for region in (part, *behind):
                     cost = self._misfit(region, silhouette, hidden)
                     if cost is None:
@@ -270,6 +316,50 @@ class SimOpenVocabSegmenter(Segmenter):
                     cost += self.proposals.centre_weight * float(np.hypot(*centre) / np.hypot(h, w))
                     out.append((float(cost), region))
         return sorted(out, key=lambda c: c[0])
+
+    def _liquid_standing(self, frame, region: np.ndarray, model, directions: list) -> list[tuple]:
+        """[(silhouette, base)]: the pixels ``model`` would cover standing on a known support where
+        the liquid of the prompt's colours (``directions``) is seen in ``region``: the largest
+        patch of the region's pixels that show them all is the liquid, seen from above mostly
+        (its sides, through a grazing wall, are dark); the glass around it is the region's part
+        above the patch's lowest row, across the patch's columns, and its top edge the glass's rim
+        (:func:`delta_bt.perception.footprint.standing_on_foot` from the top: where two glasses
+        overlap in the image, the one behind shows its rim, not its foot). Empty without colours,
+        a patch of at least :data:`MIN_REGION_PX`, or a support under it."""
+        from delta_bt.perception.colour_cue import colour_pixels
+        from delta_bt.perception.footprint import rim_radii, standing_on_foot
+        from delta_bt.perception.own_view import hull_mask
+
+        if not directions:
+            return []
+        shows = np.logical_and.reduce([colour_pixels(frame.left, d) for d in directions]) & region
+        shows = cv2.morphologyEx(shows.astype(np.uint8), cv2.MORPH_CLOSE, disk(2))
+        count, labels, stats, _ = cv2.connectedComponentsWithStats(shows, connectivity=8)
+        if count < 2:
+            return []
+        largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+        if stats[largest, cv2.CC_STAT_AREA] < MIN_REGION_PX:
+            return []
+        rows, cols = np.nonzero(labels == largest)
+        part = region.copy()
+        part[rows.max() + 1:] = False
+        part[:, :cols.min()] = False
+        part[:, cols.max() + 1:] = False
+        pieces, _ = ndimage.label(part)
+        under = pieces[rows, cols]
+        if not under.any():
+            return []
+        part = pieces == np.bincount(under[under > 0]).argmax()  # the glass around the liquid, not one above it
+        K, T = frame.K, frame.T_base_left
+        foot_r, top_r = rim_radii(model)
+        for f in sorted((f for f in self.proposals.fixtures if f.support), key=lambda f: -f.top_z):
+            base = standing_on_foot(part, K, T, f.top_z, foot_r, model.height, None, top_r, from_top=True)
+            if base is None or not f.over_top(base[:2]):
+                continue
+            cam = (np.asarray(model.mesh.vertices) + base - T[:3, 3]) @ T[:3, :3]
+            silhouette = hull_mask(cam, K, region.shape)
+            return [(silhouette, base)] if silhouette.sum() >= IN_VIEW * hull_area(cam, K) else []
+        return []
 
     @staticmethod
     def _split(frame, depth, region: np.ndarray) -> list[np.ndarray]:

@@ -10,7 +10,12 @@ the surface normal (a thin-lens stand-in for refraction), and the background is 
 dimmed, with a specular highlight where the surface faces the camera, so stereo matching on glass
 sees the background's texture, displaced. Glass also reflects a plain environment colour with
 Schlick's Fresnel reflectance (n = 1.5: 4 % facing the camera, rising to 100 % at grazing
-incidence), so its silhouettes show as bright rims, as a real camera sees them.
+incidence), so its silhouettes show as bright rims, as a real camera sees them. A container's
+liquid is a body filling its cavity to the level (:func:`delta_bt.world.liquids.liquid_mesh`, in
+the container's frame: level while it stands upright), transparent like glass (n = 1.33) and
+coloured by absorption: light that crosses :data:`LIQUID_REFERENCE_PATH` of it keeps the
+liquid's colour (``config/liquids.yaml``) per channel (Beer-Lambert), so what is seen through a
+filled glass takes the liquid's hue, as dyed water does.
 
 Sensor depth model of a commodity stereo camera (the ZED's), documented and seeded:
 
@@ -34,6 +39,7 @@ import trimesh
 
 from delta_bt import geometry as geo
 from delta_bt.world.interfaces import CameraInterface, StereoFrame
+from delta_bt.world.liquids import liquid_mesh, load_color_table
 from delta_bt.world.robot_config import CameraConfig, Robot
 from delta_bt.world.scene import Fixture, PlacedObject
 
@@ -51,6 +57,13 @@ _GLASS_R0 = 0.04  # Fresnel reflectance at normal incidence, ((n - 1) / (n + 1))
 #: Absorption of glass (1/m): a 2 mm wall passed twice keeps 85 %, a grazing 20 mm chord through
 #: the wall at a silhouette 45 %, so the silhouettes of glass show as darker rims.
 _GLASS_ABSORPTION = 40.0
+_LIQUID_R0 = 0.02  # ((n - 1) / (n + 1))**2 for water, n = 1.33
+#: Light crossing this much liquid (m) keeps the liquid's colour per channel (Beer-Lambert): a 3 cm
+#: glass of dyed water shows its colour, a thin film barely tints.
+LIQUID_REFERENCE_PATH = 0.03
+#: Transparent surfaces a ray passes at most (a filled glass behind another: 2 walls and 2 liquid
+#: faces each, entering and leaving).
+_MAX_SURFACES = 12
 
 
 def texture(points: np.ndarray) -> np.ndarray:
@@ -124,6 +137,8 @@ class _SceneMeshes:
     colors: np.ndarray  # per owner RGB
     transparent: np.ndarray  # per owner
     object_index: np.ndarray  # per owner: index into object names, -1 for fixtures
+    liquid: np.ndarray  # per owner: whether it is a liquid body
+    absorption: np.ndarray  # per owner: per-channel absorption coefficient (1/m), 0 for all but liquids
 
 
 class StereoRenderer:
@@ -139,6 +154,7 @@ class StereoRenderer:
         self.robot = robot
         self.camera: CameraConfig = robot.camera.scaled(width, height)
         self.sensor = sensor
+        self.colors = load_color_table()
         u, v = np.meshgrid(np.arange(width) + 0.0, np.arange(height) + 0.0)
         cam = self.camera
         rays = np.stack([(u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, np.ones_like(u)], axis=-1)
@@ -146,25 +162,33 @@ class StereoRenderer:
         self._ray_norms = np.linalg.norm(self._rays_cam, axis=1)
 
     def _meshes(self, fixtures: dict[str, Fixture], objects: dict[str, PlacedObject]) -> _SceneMeshes:
-        parts, owners, colors, transparent, index = [], [], [], [], []
+        parts, owners, colors, transparent, index, liquid, absorption = [], [], [], [], [], [], []
+
+        def add(mesh, owner, color, clear, k, absorb=(0.0, 0.0, 0.0)):
+            parts.append(mesh)
+            owners.append(owner)
+            colors.append(color)
+            transparent.append(clear)
+            index.append(k)
+            liquid.append(any(absorb))
+            absorption.append(absorb)
+
         names = list(objects)
         for name, obj in objects.items():
             mesh = obj.model.mesh.copy()
             mesh.apply_transform(obj.T_world_object)
-            parts.append(mesh)
-            owners.append(name)
-            colors.append(obj.model.spec.color[:3])
-            transparent.append(obj.model.transparent)
-            index.append(names.index(name))
+            add(mesh, name, obj.model.spec.color[:3], obj.model.transparent, names.index(name))
+            body = liquid_mesh(obj.model, obj.liquid.volume_ml)
+            if body is not None:
+                rgb = np.clip(self.colors.colors[obj.liquid.color(self.colors)], 1e-3, 1.0)
+                add(trimesh.Trimesh(geo.apply(obj.T_world_object, body[0]), body[1], process=False),
+                    f"{name}/liquid", (1.0, 1.0, 1.0), True, names.index(name),
+                    tuple(-np.log(rgb) / LIQUID_REFERENCE_PATH))
         for f in fixtures.values():
-            parts.append(_fixture_mesh(f))
-            owners.append(f.name)
-            colors.append(f.color[:3])
-            transparent.append(False)
-            index.append(-1)
+            add(_fixture_mesh(f), f.name, f.color[:3], False, -1)
         face_owner = np.concatenate([np.full(len(p.faces), i) for i, p in enumerate(parts)])
         return _SceneMeshes(trimesh.util.concatenate(parts), face_owner, owners, np.array(colors),
-                            np.array(transparent), np.array(index))
+                            np.array(transparent), np.array(index), np.array(liquid), np.array(absorption))
 
     def render(self, T_base_cam: np.ndarray, fixtures: dict[str, Fixture], objects: dict[str, PlacedObject],
                scene: _SceneMeshes | None = None) -> Render:
@@ -193,13 +217,15 @@ class StereoRenderer:
             bent = dirs[glass] + self.sensor.refraction * (normals[glass] - np.einsum(
                 "ij,ij->i", normals[glass], dirs[glass])[:, None] * dirs[glass])
             bent /= np.linalg.norm(bent, axis=1)[:, None]
-            behind_rgb, behind_depth = self._behind(scene, first_pts[glass] + 1e-4 * bent, bent, T_base_cam)
+            behind_rgb, behind_depth = self._behind(scene, first_pts[glass] + 1e-4 * bent, bent, T_base_cam,
+                                                    owner[glass])
             highlight = self.sensor.highlight * shade[glass] ** 8
             tint = np.asarray(scene.colors[owner[glass]])
             # Schlick's Fresnel term with the smooth (vertex-interpolated) normal: real glass has no facets.
             cos_incidence = np.abs(np.einsum("ij,ij->i", self._smooth_normals(scene.mesh, tri[glass], first_pts[glass]),
                                              dirs[glass]))
-            fresnel = (_GLASS_R0 + (1.0 - _GLASS_R0) * (1.0 - np.clip(cos_incidence, 0.0, 1.0)) ** 5)[:, None]
+            r0 = np.where(scene.liquid[owner[glass]], _LIQUID_R0, _GLASS_R0)
+            fresnel = (r0 + (1.0 - r0) * (1.0 - np.clip(cos_incidence, 0.0, 1.0)) ** 5)[:, None]
             seen = (1.0 - fresnel) * behind_rgb * self.sensor.glass_tint * tint + fresnel * _ENVIRONMENT
             rgb[glass] = np.clip(seen + highlight[:, None], 0.0, 1.0)
             background_depth[glass] = behind_depth
@@ -209,26 +235,38 @@ class StereoRenderer:
         return Render((rgb.reshape(*shape, 3) * 255).astype(np.uint8), depth.reshape(shape),
                       instance.reshape(shape), glass.reshape(shape), background_depth.reshape(shape))
 
-    def _behind(self, scene: _SceneMeshes, origins: np.ndarray, dirs: np.ndarray, T_base_cam: np.ndarray):
-        """Colour and depth of what the rays from a glass surface meet first that is not glass,
-        dimmed by absorption along their path inside the glass (Beer-Lambert)."""
+    def _behind(self, scene: _SceneMeshes, origins: np.ndarray, dirs: np.ndarray, T_base_cam: np.ndarray,
+                entered: np.ndarray):
+        """Colour and depth of what the rays from a transparent surface (of owner ``entered``) meet
+        first that is not transparent, dimmed by absorption along their path inside glass and
+        coloured by it inside liquids (Beer-Lambert)."""
         rgb = np.tile(_BACKGROUND, (len(dirs), 1))
         depth = np.full(len(dirs), np.nan)
         todo = np.arange(len(dirs))
         pts_origin = origins.copy()
-        in_glass = np.ones(len(dirs), dtype=bool)  # the rays start just inside the surface they entered
+        # the rays start just inside the surface they entered: a glass wall or a liquid's face
+        in_glass = ~scene.liquid[entered]
+        in_liquid = np.where(scene.liquid[entered], entered, -1)  # the liquid body a ray is in, -1: none
         path = np.zeros(len(dirs))  # m travelled inside glass
-        for _ in range(4):  # pass through up to four glass surfaces
+        optical = np.zeros((len(dirs), 3))  # per-channel optical depth of the liquids passed
+        for _ in range(_MAX_SURFACES):
             if len(todo) == 0:
                 break
             hit, tri, pts = self._cast(scene.mesh, pts_origin[todo], dirs[todo])
             owner = np.full(len(todo), -1)
             owner[hit] = scene.face_owner[tri[hit]]
             is_glass = hit & scene.transparent[np.maximum(owner, 0)]
+            is_liquid = is_glass & scene.liquid[np.maximum(owner, 0)]
             solid = hit & ~is_glass
+            step = np.linalg.norm(pts - pts_origin[todo], axis=1)
             inside = hit & in_glass[todo]
-            path[todo[inside]] += np.linalg.norm(pts[inside] - pts_origin[todo[inside]], axis=1)
-            in_glass[todo[is_glass]] = ~in_glass[todo[is_glass]]
+            path[todo[inside]] += step[inside]
+            wet = hit & (in_liquid[todo] >= 0)
+            optical[todo[wet]] += step[wet, None] * scene.absorption[in_liquid[todo[wet]]]
+            walls = is_glass & ~is_liquid
+            in_glass[todo[walls]] = ~in_glass[todo[walls]]
+            leaving = is_liquid & (in_liquid[todo] == owner)
+            in_liquid[todo[is_liquid]] = np.where(leaving[is_liquid], -1, owner[is_liquid])
             idx = todo[solid]
             normals = scene.mesh.face_normals[tri[solid]]
             shade = np.clip(np.abs(np.einsum("ij,ij->i", normals, dirs[idx])), 0.0, 1.0)
@@ -236,7 +274,7 @@ class StereoRenderer:
             depth[idx] = ((pts[solid] - T_base_cam[:3, 3]) @ T_base_cam[:3, :3])[:, 2]
             pts_origin[todo[is_glass]] = pts[is_glass] + 1e-4 * dirs[todo[is_glass]]
             todo = todo[is_glass]
-        return rgb * np.exp(-_GLASS_ABSORPTION * path)[:, None], depth
+        return rgb * np.exp(-_GLASS_ABSORPTION * path[:, None] - optical), depth
 
     @staticmethod
     def _smooth_normals(mesh: trimesh.Trimesh, tri: np.ndarray, points: np.ndarray) -> np.ndarray:

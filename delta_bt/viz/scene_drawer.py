@@ -19,6 +19,7 @@ from delta_bt import geometry as geo
 from delta_bt.bt.snapshot import GEOMETRY_LAYERS
 from delta_bt.viz.meshcat_import import geometry as g
 from delta_bt.viz.meshcat_process import MeshcatClient
+from delta_bt.world.liquids import liquid_mesh
 
 #: Most scene redraws per second.
 DRAW_RATE = 30.0
@@ -29,8 +30,6 @@ FIXTURE_OPACITY = 0.35
 #: frame (y up), and its distance in workspace radii.
 VIEW_DIRECTION = np.array([1.5, 0.9, 0.5])
 VIEW_RADII = 2.4
-#: Rings and sides of a drawn liquid body.
-LIQUID_RINGS, LIQUID_SIDES = 12, 24
 #: meshcat cylinders run along y; ours along z.
 _Y_TO_Z = geo.transform(geo.rot_x(np.pi / 2))
 _BOX_CORNERS = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
@@ -69,34 +68,6 @@ def camera_view(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = np.min(points, axis=0), np.max(points, axis=0)
     radius = max(0.3, float(np.linalg.norm(hi - lo)) / 2)
     return (lo + hi) / 2, VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION) * radius * VIEW_RADII
-
-
-def liquid_mesh(model, volume_ml: float) -> tuple[np.ndarray, np.ndarray] | None:
-    """(vertices (N, 3), faces (M, 3)) of the liquid ``model`` holds upright with ``volume_ml``: the
-    cavity's inner profile from its floor to the level (object frame, m), closed top and bottom;
-    None when there is none to draw."""
-    if volume_ml <= 0.0 or not model.has_opening:
-        return None
-    level = model.liquid_height(volume_ml)
-    if level <= model.cavity_floor:
-        return None
-    z = np.linspace(model.cavity_floor, level, LIQUID_RINGS)
-    r = 0.97 * np.asarray(model.inner_radius_at(z))  # just inside the wall, so that it shows through glass
-    a = np.linspace(0.0, 2 * np.pi, LIQUID_SIDES, endpoint=False)
-    ring = np.stack([np.cos(a), np.sin(a)], axis=1)
-    sides = np.concatenate([np.column_stack([ri * ring, np.full(LIQUID_SIDES, zi)]) for ri, zi in zip(r, z)])
-    vertices = np.vstack([sides, [[0.0, 0.0, z[0]], [0.0, 0.0, z[-1]]]])
-    bottom, top = len(sides), len(sides) + 1
-    faces = []
-    for i in range(LIQUID_RINGS - 1):
-        for j in range(LIQUID_SIDES):
-            a0, a1 = i * LIQUID_SIDES + j, i * LIQUID_SIDES + (j + 1) % LIQUID_SIDES
-            faces += [[a0, a1, a1 + LIQUID_SIDES], [a0, a1 + LIQUID_SIDES, a0 + LIQUID_SIDES]]
-    last = (LIQUID_RINGS - 1) * LIQUID_SIDES
-    for j in range(LIQUID_SIDES):
-        k = (j + 1) % LIQUID_SIDES
-        faces += [[bottom, k, j], [top, last + j, last + k]]
-    return vertices, np.asarray(faces)
 
 
 class SceneState:

@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from delta_bt import config
 from delta_bt.errors import ConfigError
 
@@ -95,3 +97,35 @@ class Liquid:
             if c not in table.colors:
                 raise ConfigError(f"unknown liquid colour '{c}'; known: {', '.join(sorted(table.colors))}",
                                   source=where)
+
+
+#: Rings and sides of a liquid body's mesh (:func:`liquid_mesh`).
+LIQUID_RINGS, LIQUID_SIDES = 12, 24
+
+
+def liquid_mesh(model, volume_ml: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """(vertices (N, 3), faces (M, 3)) of the liquid ``model`` holds upright with ``volume_ml``: the
+    cavity's inner profile from its floor to the level (object frame, m), closed top and bottom;
+    None when there is none to draw."""
+    if volume_ml <= 0.0 or not model.has_opening:
+        return None
+    level = model.liquid_height(volume_ml)
+    if level <= model.cavity_floor:
+        return None
+    z = np.linspace(model.cavity_floor, level, LIQUID_RINGS)
+    r = 0.97 * np.asarray(model.inner_radius_at(z))  # just inside the wall, so that it shows through glass
+    a = np.linspace(0.0, 2 * np.pi, LIQUID_SIDES, endpoint=False)
+    ring = np.stack([np.cos(a), np.sin(a)], axis=1)
+    sides = np.concatenate([np.column_stack([ri * ring, np.full(LIQUID_SIDES, zi)]) for ri, zi in zip(r, z)])
+    vertices = np.vstack([sides, [[0.0, 0.0, z[0]], [0.0, 0.0, z[-1]]]])
+    bottom, top = len(sides), len(sides) + 1
+    faces = []
+    for i in range(LIQUID_RINGS - 1):
+        for j in range(LIQUID_SIDES):
+            a0, a1 = i * LIQUID_SIDES + j, i * LIQUID_SIDES + (j + 1) % LIQUID_SIDES
+            faces += [[a0, a1, a1 + LIQUID_SIDES], [a0, a1 + LIQUID_SIDES, a0 + LIQUID_SIDES]]
+    last = (LIQUID_RINGS - 1) * LIQUID_SIDES
+    for j in range(LIQUID_SIDES):
+        k = (j + 1) % LIQUID_SIDES
+        faces += [[bottom, k, j], [top, last + j, last + k]]
+    return vertices, np.asarray(faces)

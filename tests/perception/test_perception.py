@@ -1,3 +1,4 @@
+import cv2
 import numpy as np
 import pytest
 from helpers import SCENES
@@ -290,3 +291,37 @@ def test_the_expected_box_covers_the_object_moved_by_the_radius():
     assert u1 - u0 < np.ptp(cols) + 6 and v1 - v0 < np.ptp(rows) + 6  # and hardly more
     wide = expected_box(model, T, 0.05, frame.K, frame.T_base_left, seen.shape)
     assert wide[0] < u0 and wide[2] > u1  # 5 cm either way across the view: wider on both sides
+
+
+def test_what_is_seen_through_a_glass_of_dyed_liquid_takes_the_liquids_hue():
+    from delta_bt.perception.colour_cue import colour_share, prompt_colours
+    from delta_bt.world.liquids import load_color_table
+
+    sim, camera, frame, beaker = view_of("chemical_lab", "blue_beaker")
+    colours = load_color_table().colors
+    mask = oracle_mask(sim, camera, "blue_beaker")
+    assert beaker.liquid.volume_ml == 80.0  # a quarter of the beaker's height
+    (blue,), (red,) = prompt_colours("blue", colours), prompt_colours("red", colours)
+    assert colour_share(frame.left, mask, blue) > 0.2 and colour_share(frame.left, mask, red) < 0.02
+    beaker.liquid.take(beaker.liquid.volume_ml)
+    assert colour_share(camera.capture().left, mask, blue) < 0.02  # emptied: the glass's own tint is no hue
+
+
+def test_a_glass_half_hidden_behind_another_is_found_by_the_colour_its_prompt_names():
+    """The lab at seed 0 from its location's view: the red cup stands behind the blue beaker, the
+    two one transparent region in the image; "red cup" is the glass whose liquid shows red."""
+    from delta_bt.bt.views import view_pose
+
+    scene = load_scene(SCENES / "chemical_lab.yaml", 0)
+    sim = KinematicSimulator(scene)
+    sim.state.q = ToolIK(sim.robot).solve(view_pose(sim.robot, scene.locations["lab_area"]), sim.robot.named("home"))
+    camera = SimCamera(sim)
+    segmenter = make_segmenter("sim_open_vocab", fixtures=tuple(scene.fixtures.values()))
+    segmenter.errors = type(segmenter.errors)(**{**vars(segmenter.errors), "miss_transparent": 0.0, "confusion": 0.0})
+    depth, pose = make_depth_estimator("sim_learned_stereo"), make_pose_estimator("default")
+    cup, beaker = sim.object("red_cup"), sim.object("blue_beaker")
+    found = look_for(camera, "red_cup", DATABASE[cup.type], depth, segmenter, pose, support_z=0.0)
+    both = cv2.dilate((oracle_mask(sim, camera, "blue_beaker")).astype(np.uint8), np.ones((5, 5), np.uint8))
+    assert (both.astype(bool) & oracle_mask(sim, camera, "red_cup")).any()  # they touch in the image
+    assert found.found and np.linalg.norm(found.pose[:2, 3] - cup.T_world_object[:2, 3]) < 0.015
+    assert np.linalg.norm(beaker.T_world_object[:2, 3] - cup.T_world_object[:2, 3]) > 0.1

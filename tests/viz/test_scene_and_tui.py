@@ -131,22 +131,6 @@ def test_the_camera_frames_the_workspace_from_its_centre():
     assert np.linalg.norm(close) == pytest.approx(0.3 * VIEW_RADII)
 
 
-def test_a_liquid_body_fills_the_cavity_to_its_level(catalogue):
-    import trimesh
-
-    from delta_bt.viz.scene_drawer import liquid_mesh
-
-    beaker = catalogue["beaker"]
-    vertices, faces = liquid_mesh(beaker, 60.0)
-    body = trimesh.Trimesh(vertices, faces)
-    assert body.is_watertight
-    level = beaker.liquid_height(60.0)
-    assert vertices[:, 2].min() == pytest.approx(beaker.cavity_floor) and vertices[:, 2].max() == pytest.approx(level)
-    # 3 % inside the walls: 0.97^2 of the volume, up to the 12-ring, 24-side polygon's own shortfall
-    assert abs(body.volume) * 1e6 == pytest.approx(60.0 * 0.97 ** 2, rel=0.04)
-    assert liquid_mesh(beaker, 0.0) is None
-
-
 def test_liquids_fixtures_and_a_failed_contact_are_drawn(robot):
     from delta_bt.viz.scene_drawer import FIXTURE_OPACITY
 

@@ -1,6 +1,6 @@
 import pytest
 
-from delta_bt.world.liquids import Liquid, load_color_table
+from delta_bt.world.liquids import Liquid, liquid_mesh, load_color_table
 
 
 @pytest.fixture(scope="module")
@@ -38,3 +38,17 @@ def test_take_is_proportional_and_add_accumulates():
 
 def test_unlisted_mix_uses_the_default(table):
     assert table.mix(frozenset({"green", "purple"})) == table.unlisted_mix
+
+
+def test_a_liquid_body_fills_the_cavity_to_its_level(catalogue):
+    import trimesh
+
+    beaker = catalogue["beaker"]
+    vertices, faces = liquid_mesh(beaker, 60.0)
+    body = trimesh.Trimesh(vertices, faces)
+    assert body.is_watertight
+    level = beaker.liquid_height(60.0)
+    assert vertices[:, 2].min() == pytest.approx(beaker.cavity_floor) and vertices[:, 2].max() == pytest.approx(level)
+    # 3 % inside the walls: 0.97^2 of the volume, up to the 12-ring, 24-side polygon's own shortfall
+    assert abs(body.volume) * 1e6 == pytest.approx(60.0 * 0.97 ** 2, rel=0.04)
+    assert liquid_mesh(beaker, 0.0) is None

@@ -4,9 +4,9 @@ an occluder in front of it, and a shaded part stereo cannot match."""
 import numpy as np
 import pytest
 
+from delta_bt.perception.outline import image_mask
 from delta_bt.perception.pose import OCCLUDER_GAP, with_occluders
 from delta_bt.perception.segmentation import lateral_width
-from delta_bt.perception.sim_open_vocab import image_mask
 
 
 def test_the_width_is_measured_across_the_view_not_along_it():

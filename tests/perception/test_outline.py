@@ -4,7 +4,7 @@ low-contrast object keeps its outline."""
 
 import numpy as np
 
-from delta_bt.perception.sim_open_vocab import image_mask
+from delta_bt.perception.outline import image_mask
 
 
 def _image(background, colour, noise, seed=0):

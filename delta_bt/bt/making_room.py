@@ -85,10 +85,9 @@ class MakingRoom:
         other = ahead[0]
         radius = others[other][1]
         if other not in self.memory.poses:  # glimpsed only: looked for before it is handled
-            look = self._locate(other, location)
-            if not look.found:
-                return False, f"'{other}' is not found where it was glimpsed: {look.reason}", other
-            self.memory.poses[other] = look.pose
+            ok, why = self._lookfor(GroundAction("lookfor", (other, location)), attempt)
+            if not ok:
+                return False, why, other
         loc = self.env.locations[location]
         seen = self._standing_points(other)
         spot = clearing.aside_spot(loc, other, radius, target_xy, target_r, others, seen)
@@ -140,13 +139,9 @@ class MakingRoom:
         for other, (before, location, where) in list(self.memory.parked.items()):
             self.moving_aside = True
             try:
-                ok, why = self._view(where)
+                ok, why = self._lookfor(GroundAction("lookfor", (other, where)), 0)
                 if ok:
-                    seen = self._locate(other, where)
-                    ok, why = (True, "") if seen.found else (False, seen.reason)
-                    if ok:
-                        self.memory.poses[other] = seen.pose
-                        ok, why = self._pick(GroundAction("pick", (other, where)), 0)
+                    ok, why = self._pick(GroundAction("pick", (other, where)), 0)
                 if ok:
                     ok, why = self._object_motion("place", before, 0, True, f"put {other} back", location)
             finally:

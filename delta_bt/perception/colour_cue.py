@@ -65,3 +65,13 @@ def colour_share(rgb: np.ndarray, mask: np.ndarray, direction: np.ndarray) -> fl
     if not mask.any():
         return 0.0
     return float(_shows(rgb[mask], direction).mean())
+
+
+def prompt_pixels(rgb: np.ndarray, prompt: str, colours: dict[str, tuple[float, float, float]]
+                  ) -> np.ndarray | None:
+    """Which pixels (H, W) of the image ``rgb`` show every hue that ``prompt``'s colour words name
+    (:func:`prompt_colours`); None when it names none."""
+    directions = prompt_colours(prompt, colours)
+    if not directions:
+        return None
+    return np.logical_and.reduce([colour_pixels(rgb, d) for d in directions])

@@ -117,13 +117,16 @@ class SimOpenVocabSegmenter(Segmenter):
 
     def mask(self, frame, depth, target, model, hidden=None, roi=None):
         hidden = np.zeros(depth.shape, bool) if hidden is None else hidden
-        ranked = [c for c in self._ranked(frame, depth, target, model, hidden) if in_roi(c[1], roi)]
+        from delta_bt.perception.colour_cue import prompt_pixels
+
+        named = prompt_pixels(frame.left, target, self.colours)  # what shows the prompt's colour words
+        ranked = [c for c in self._ranked(frame, depth, target, model, hidden, named) if in_roi(c[1], roi)]
         self.last_reason = ""
         if not ranked or ranked[0][0] > self.proposals.max_cost:
             where = "where it was expected" if roi is not None else "in view"
             self.last_reason = f"'{target}' is not detected here (no instance of its size {where})"
             return None
-        ranked = self._by_colour(frame.left, target, ranked)
+        ranked = self._by_colour(named, ranked)
         miss = self.errors.miss_transparent if model.transparent else self.errors.miss_opaque
         if self.rng.random() < miss:
             self.last_reason = f"'{target}' is not detected here (a missed detection)"
@@ -135,23 +138,20 @@ class SimOpenVocabSegmenter(Segmenter):
         mask = promptable_mask(chosen, model.transparent, self.errors)
         return mask if mask.any() else None
 
-    def _by_colour(self, rgb: np.ndarray, target: str, ranked: list[tuple[float, np.ndarray]]
+    def _by_colour(self, named: np.ndarray | None, ranked: list[tuple[float, np.ndarray]]
                    ) -> list[tuple[float, np.ndarray]]:
         """``ranked`` with the proposals whose fit is accepted (at most the maximum cost) ranked
-        again by the prompt's colour words as well: each costs :data:`COLOUR_WEIGHT` times the
+        again by the prompt's colour words as well (``named``: the pixels that show them,
+        :func:`delta_bt.perception.colour_cue.prompt_pixels`): each costs :data:`COLOUR_WEIGHT` times the
         share of the colour's pixels that it lacks against the proposal holding most of them (two
         proposals of one glass, both around its liquid, cost the same; another glass, without
         that liquid, the whole weight). Unchanged when the prompt names no colour or no accepted
         proposal shows it (:data:`MIN_COLOUR_PX`: a poured-out glass is still found by its
         shape). The colour re-ranks; it never makes a misfit acceptable."""
-        from delta_bt.perception.colour_cue import colour_pixels, prompt_colours
-
-        directions = prompt_colours(target, self.colours)
         accepted = [c for c in ranked if c[0] <= self.proposals.max_cost]
-        if not directions or not accepted:
+        if named is None or not accepted:
             return ranked
-        shows = np.logical_and.reduce([colour_pixels(rgb, d) for d in directions])
-        counts = [float((mask & shows).sum()) for _, mask in accepted]
+        counts = [float((mask & named).sum()) for _, mask in accepted]
         best = max(counts)
         if best < MIN_COLOUR_PX:
             return ranked
@@ -159,7 +159,7 @@ class SimOpenVocabSegmenter(Segmenter):
                            for (cost, mask), count in zip(accepted, counts)), key=lambda c: c[0])
         return rescored + ranked[len(accepted):]
 
-    def _ranked(self, frame, depth, target, model, hidden) -> list[tuple[float, np.ndarray]]:
+    def _ranked(self, frame, depth, target, model, hidden, named=None) -> list[tuple[float, np.ndarray]]:
         """The clusters ranked by their fit to the prompt: size and colour, and whether they look
         like glass as the prompt's object is or is not (the image's transparency, as a detector sees
         it; the shared network of :mod:`delta_bt.perception.stereo_net`)."""
@@ -167,7 +167,7 @@ class SimOpenVocabSegmenter(Segmenter):
 
         glass = (transparency(frame) > 0.5) & ~hidden  # not what the robot holds
         if model.transparent:  # glass: the image's transparent regions are the proposals
-            ranked = self._glass_regions(frame, depth, glass, model, hidden, target)
+            ranked = self._glass_regions(frame, depth, glass, model, hidden, named)
         else:  # an opaque one is not made of glass: clusters of the pixels that do not look like it
             # (a bottle set down in front of a glass one touches it in depth, the glass's depth
             # spreading along the view, but not in the image's colours)
@@ -200,20 +200,17 @@ class SimOpenVocabSegmenter(Segmenter):
             out.append((cost, cluster))
         return out
 
-    def _glass_regions(self, frame, depth, glass, model, hidden, target: str = ""
+    def _glass_regions(self, frame, depth, glass, model, hidden, named: np.ndarray | None = None
                        ) -> list[tuple[float, np.ndarray]]:
         """Each connected transparent region of the image, and its parts (:meth:`_split`), as (cost,
         mask): how badly its size in the image (box and area) fits ``model`` standing where the region meets a known
-        support (:meth:`_misfit`), and its distance from the image's centre. Where the prompt
-        (``target``) names a colour, also the part of each region that the glass would cover
+        support (:meth:`_misfit`), and its distance from the image's centre. Where the prompt names
+        a colour (``named``: the pixels that show it), also the part of each region that the glass would cover
         standing under a liquid of that colour seen in it (:meth:`_liquid_standing`): a detector
         prompted "red cup" boxes the red it sees, where two glasses overlap in the image too."""
-        from delta_bt.perception.colour_cue import prompt_colours
-
         count, labels, stats, _ = cv2.connectedComponentsWithStats(glass.astype(np.uint8), connectivity=8)
         out = []
         h, w = glass.shape
-        directions = prompt_colours(target, self.colours) if model.has_opening else []
         for label in range(1, count):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
@@ -221,7 +218,7 @@ class SimOpenVocabSegmenter(Segmenter):
             hypotheses = [(part, standing, False) for part in self._split(frame, depth, whole)
                           for standing in self._silhouettes(frame, part, model, hidden)]
             hypotheses += [(whole & standing[0], standing, True)
-                           for standing in self._liquid_standing(frame, whole, model, directions)]
+                           for standing in self._liquid_standing(frame, whole, model, named)]
             for part, (silhouette, base), by_liquid in hypotheses:
                 if not by_liquid and any(continues_past(part, whole, depth, frame.K, frame.T_base_left, base[:2],
                                                         2 * model.footprint_radius, above=up) for up in (False, True)):
@@ -241,23 +238,22 @@ class SimOpenVocabSegmenter(Segmenter):
                     out.append((float(cost), region))
         return sorted(out, key=lambda c: c[0])
 
-    def _liquid_standing(self, frame, region: np.ndarray, model, directions: list) -> list[tuple]:
-        """[(silhouette, base)]: the pixels ``model`` would cover standing on a known support where
-        the liquid of the prompt's colours (``directions``) is seen in ``region``: the largest
+    def _liquid_standing(self, frame, region: np.ndarray, model, named: np.ndarray | None) -> list[tuple]:
+        """[(silhouette, base)]: the pixels ``model`` (a container) would cover standing on a known
+        support where the liquid of the prompt's colours (``named``: the pixels that show them) is
+        seen in ``region``: the largest
         patch of the region's pixels that show them all is the liquid, seen from above mostly
         (its sides, through a grazing wall, are dark); the glass around it is the region's part
         above the patch's lowest row, across the patch's columns, and its top edge the glass's rim
         (:func:`delta_bt.perception.footprint.standing_on_foot` from the top: where two glasses
         overlap in the image, the one behind shows its rim, not its foot). Empty without colours,
         a patch of at least :data:`MIN_REGION_PX`, or a support under it."""
-        from delta_bt.perception.colour_cue import colour_pixels
         from delta_bt.perception.footprint import rim_radii, standing_on_foot
         from delta_bt.perception.own_view import hull_mask
 
-        if not directions:
+        if named is None or not model.has_opening:
             return []
-        shows = np.logical_and.reduce([colour_pixels(frame.left, d) for d in directions]) & region
-        shows = cv2.morphologyEx(shows.astype(np.uint8), cv2.MORPH_CLOSE, disk(2))
+        shows = cv2.morphologyEx((named & region).astype(np.uint8), cv2.MORPH_CLOSE, disk(2))
         count, labels, stats, _ = cv2.connectedComponentsWithStats(shows, connectivity=8)
         if count < 2:
             return []

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from delta_bt.perception.colour_cue import colour_share, prompt_colours
+from delta_bt.perception.colour_cue import colour_share, prompt_colours, prompt_pixels
 from delta_bt.perception.sim_open_vocab import COLOUR_WEIGHT, SimOpenVocabSegmenter
 from delta_bt.world.liquids import load_color_table
 
@@ -45,10 +45,11 @@ def test_the_prompts_colour_re_ranks_accepted_proposals_only():
     lower = right.copy()
     lower[5:20] = False  # the same glass's liquid part alone: as much red as the whole, no bonus
     ranked = [(0.20, left), (0.25, right), (0.30, lower), (limit + 0.1, far)]
-    out = segmenter._by_colour(image, "red_cup", ranked)
+    out = segmenter._by_colour(prompt_pixels(image, "red_cup", COLOURS), ranked)
     assert [c[1] is m for c, m in zip(out, (right, lower, left, far))] == [True] * 4
     assert [c[0] for c in out[:3]] == pytest.approx([0.25, 0.30, 0.20 + COLOUR_WEIGHT])
     assert out[3][0] == limit + 0.1  # a misfit stays behind, however red
-    assert segmenter._by_colour(image, "cup", ranked) is ranked  # no colour word
+    assert segmenter._by_colour(prompt_pixels(image, "cup", COLOURS), ranked) is ranked  # no colour word
     grey = np.full_like(image, 120)
-    assert segmenter._by_colour(grey, "red_cup", ranked) is ranked  # nothing shows it: by shape alone
+    # nothing shows it: by shape alone
+    assert segmenter._by_colour(prompt_pixels(grey, "red_cup", COLOURS), ranked) is ranked

@@ -71,6 +71,12 @@ retreat:
   pick: [[0.12, 0.0], [0.06, 0.0]]
   # ... and after a release, back and up out of the way as far as the space allows.
   release: [[0.12, 0.0], [0.08, 0.0], [0.08, 0.06], [0.06, 0.1], [0.04, 0.15]]
+  # m, how much wider than its grasp the hand opens to let go, tried widest first (up to the
+  # gripper's stroke): the first that leaves the fingers clear of everything but the object. An
+  # object a centimetre off where the robot believes it in the hand (a mug's handle misread, say)
+  # keeps one finger at its side at a narrow opening, and backing away drags it over; between
+  # neighbours on a shelf only the narrowest is free.
+  release_openings: [0.03, 0.02]
 clear:
   # m, a grasp's approach runs this far from the object's centre towards the robot's base: the
   # pick demonstration starts 10-12 cm back, and the gripper's body is as far again behind the

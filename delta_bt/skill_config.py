@@ -56,11 +56,13 @@ class CarryPolicy:
 
 @dataclass(frozen=True)
 class RetreatPolicy:
-    """See ``config/skills.yaml``: retreat, each move (back along the tool axis, up) in m."""
+    """See ``config/skills.yaml``: retreat, each move (back along the tool axis, up) in m; the
+    release's openings (m wider than the grasp)."""
 
     lifts: tuple[tuple[float, float], ...]
     pick: tuple[tuple[float, float], ...]
     release: tuple[tuple[float, float], ...]
+    release_openings: tuple[float, ...]
 
 
 @dataclass(frozen=True)

@@ -10,10 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
+from delta_bt.bt.views import SECOND_VIEW_TURN
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
+from delta_bt.perception.bearings import turned_about
 from delta_bt.skill_config import POLICIES
 from delta_bt.skills import placing
 from delta_bt.skills.retarget import hand_yaw, transfer_pour, upright_over_spout
@@ -122,7 +124,9 @@ class CarrySkills:
                 return False, why
         if not release:  # a pour: the container's liquid cannot be seen through its glass here
             return True, ""
-        self.arm.open_gripper(min(self.robot.config.gripper.max_width, self.arm.gripper_width() + 0.02))
+        q, cmap = self.arm.joint_positions(), self._map(without=held)
+        self.arm.open_gripper(placing.release_width(self.arm.gripper_width(), self.robot.config.gripper.max_width,
+                                                    lambda width: MotionChecker(self.robot, cmap, width).valid(q)))
         self.memory.held, self.memory.T_tool_held = None, None
         self.memory.poses[held] = T_target
         self.memory.released_at[held] = location
@@ -152,6 +156,8 @@ class CarrySkills:
         if not ok:
             return False, f"{what}: cannot look again: {why}"
         result = self._locate(name, location)
+        if not result.found:  # hidden behind a neighbour, say: a person leans to look past it
+            result = self._look_past(name, location, T_expected) or result
         if not result.found:
             return False, f"{what}: '{name}' is not seen standing there any more ({result.reason})"
         T = result.pose
@@ -166,6 +172,23 @@ class CarrySkills:
         if off > PLACE_TOLERANCE[0]:
             return False, f"{what}: '{name}' is seen {off * 1000:.0f} mm from where it was left"
         return True, ""
+
+    def _look_past(self, name: str, location: str, T_expected: np.ndarray):
+        """``name`` looked for from the view of ``location`` turned :data:`SECOND_VIEW_TURN` about
+        where it was left, one way, then the other (a glass set down behind another, its foot hidden
+        and its liquid poured out, shows whole from the side), prompted with where it was left
+        (within the place's tolerance); the first result that finds it, else None. The camera
+        returns to its view of ``location``."""
+        found, base = None, self._view_pose(location)
+        for turn in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN):
+            if not self._move_to(turned_about(base, T_expected[:2, 3], turn), f"a look past what hides {name}")[0]:
+                continue
+            result = self._locate(name, location, expect=(T_expected, PLACE_TOLERANCE[0]))
+            if result.found:
+                found = result
+                break
+        self._view(location)
+        return found
 
     def _surface_pose(self, xy: np.ndarray, location: str) -> np.ndarray:
         """Where the held object stands at ``xy`` on ``location``. A symmetric object's yaw is free:

@@ -250,17 +250,31 @@ class RobotSkills(RobotView, CarrySkills, MakingRoom):
         ok, why = self._view(action.args[1], back=LOOK_RETRY_BACK * attempt)
         if not ok:
             return False, why
+        if self.memory.held is None and self.models[name].transparent:
+            # the other glasses in view first: a glass's look leaves out those the robot knows, and
+            # one standing in front of it, unknown, may be taken for part of it
+            self._glimpse(action.args[1], skip=name)
         for _ in range(FRAMES_PER_LOOK):  # each a new frame of the view
             result = self._locate(name, action.args[1])
             if result.found:
                 break
-        if not result.found:
+        past_held = self.memory.held is not None and self.models[name].transparent
+        glimpse = self.memory.glimpses.get(name) if past_held else None
+        if not result.found and glimpse is None:
             return False, f"lookfor {name}: {result.reason}"
-        if self.memory.held is None:
+        if not result.found:  # what the hand holds hides it: a glass the robot has not moved since a
+            self.memory.poses[name] = glimpse  # free-handed view saw it stands where that view saw it
+        elif self.memory.held is None:
             self.memory.poses[name] = result.pose
             self._glimpse(action.args[1])
-        elif self.models[name].transparent:  # seen past what it holds: its foot hidden, its range uncertain
-            glimpse = self.memory.glimpses.get(name)
+        elif past_held:  # seen past what it holds: its foot hidden, its range uncertain
+            if glimpse is not None and np.linalg.norm(glimpse[:2, 3] - result.pose[:2, 3]) >= SECOND_VIEW_AGREE:
+                # seen far from where a free-handed view saw it: looked for there too, prompted with
+                # the spot, before the far one is believed (what the hand holds hides much of the
+                # view, and another glass's part may be taken for it)
+                there = self._locate(name, action.args[1], expect=(glimpse, SECOND_VIEW_AGREE), add=False)
+                if there.found and np.linalg.norm(glimpse[:2, 3] - there.pose[:2, 3]) < SECOND_VIEW_AGREE:
+                    result = there
             if glimpse is not None and np.linalg.norm(glimpse[:2, 3] - result.pose[:2, 3]) < SECOND_VIEW_AGREE:
                 self.memory.poses[name] = glimpse  # where a free-handed view saw it, as it is seen now
             else:

@@ -10,6 +10,8 @@ object as its hull and voxels of the rest.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from delta_bt import geometry as geo
@@ -51,9 +53,11 @@ MAP_VOXEL = 0.02
 #: nothing solid is where the object is (points there are its own spread or a neighbour's edge
 #: bleed), and a voxel holding them, up to a voxel beyond them, would block its every move.
 HELD_CLEAR = 1.5 * MAP_VOXEL
-#: A map voxel (2 cm) needs this many points: a surface seen at 0.5 m puts dozens in one, a stray
-#: reading one or two.
-MIN_VOXEL_POINTS = 3
+#: A map voxel (2 cm) needs points in this many of its 5 mm cells: a surface seen face-on fills a
+#: dozen of a face's 16 at 0.5 m (points 3 mm apart), ten at 1 m; a stray reading seen again in the
+#: next frames of a view fills one, or two where its repeats straddle a cell's edge (a stray of
+#: three pixels seen from one view in the chemical lab, seed 9300, filled 4).
+MIN_VOXEL_POINTS = 6
 #: How much farther (m) a transparent object's points spread from it: the learned-stereo stand-in's
 #: median error on glass is about 15 mm, and its errors lie along the view (towards the background).
 GLASS_SPREAD = 0.025
@@ -63,12 +67,25 @@ GLASS_SPREAD = 0.025
 #: 2003); such a patch stands in the map as a phantom that the wrist camera meets when the gripper
 #: lifts or sets down the object.
 GLASS_NEAR = 0.075
+#: How far (m) beyond a glass object, along the rays that pass through it, its points may be:
+#: where the network's depth through glass lies between the glass and what is behind it (a rim
+#: against the table it looks down on, above all). Of the stray points above the table beyond a
+#: glass in the chemical lab (seeds 2000 and 2003, two views of each object), 90 % lie within
+#: 7.5 cm of where the ray leaves the glass and 92 % within this. The price: an unknown object up
+#: to this far behind a glass, seen only through it, is not in the map until it is seen past it.
+GLASS_FAR = 0.15
 #: Two views' estimates are of one glass when where their bearings cross lies within this (m) of
 #: each (:func:`delta_bt.perception.bearings.bearings_agree`): each may be 2-3 cm off along its own
 #: view (its foot hidden by what the robot holds), another glass is 15 cm or more away.
 SECOND_VIEW_AGREE = 0.05
 
 
+#: An object looked for on a location is seen standing there when its axis is within this much (m)
+#: of the location's rectangle (an estimate a centimetre or two off at its edge); one seen farther
+#: off is another object, or a part of one, taken for it (a tall glass in the hand hides most of
+#: the view: a look past a wine glass in the hand once put the graduated cylinder 40 cm beside the
+#: lab area).
+OFF_LOCATION = 0.03
 #: A look for an object, and a glimpse of each glass, takes this many frames of the view before
 #: it gives up: a detector misses a glass in one frame in 25 (``config/perception.yaml``,
 #: ``open_vocab``), and a glass missed is a glass the arm may walk into (the depth alone shows it
@@ -161,11 +178,12 @@ class RobotView:
                     apart: bool) -> np.ndarray:
         """Which of ``cloud``'s points (seen from ``eyes``) are the object ``model`` at ``T``'s own: within
         :meth:`_own_radius` of its axis, and for glass also along the rays that saw it, up to
-        :data:`GLASS_NEAR` in front of it (:func:`delta_bt.world.collision_map.seen_through`)."""
+        :data:`GLASS_NEAR` in front of it or :data:`GLASS_FAR` beyond it
+        (:func:`delta_bt.world.collision_map.seen_through`)."""
         heights = (T[2, 3] - 0.01, T[2, 3] + model.height + 0.02)
         own = inside_cylinder(cloud, T[:2, 3], self._own_radius(model, apart), heights)
         if model.transparent and len(cloud):
-            own |= seen_through(cloud, eyes, T[:2, 3], model.footprint_radius, heights, GLASS_NEAR, GLASS_SPREAD)
+            own |= seen_through(cloud, eyes, T[:2, 3], model.footprint_radius, heights, GLASS_NEAR, GLASS_FAR)
         return own
 
     def _forget(self, T: np.ndarray, model: ObjectModel) -> None:
@@ -230,20 +248,25 @@ class RobotView:
             pixels = [m for m in (held, self._known_pixels(frame, known)) if m is not None]
             return (np.logical_or.reduce(pixels) if pixels else None), depthless
 
+        where = self.env.locations[location]
         result = look_for(self.camera, name, self.models[name], self.depth, self.segmenter, self.pose,
-                          support_z=self.env.locations[location].surface_z, own=own, expect=expect)
+                          support_z=where.surface_z, own=own, expect=expect)
+        if result.found and not where.contains(result.pose[:2, 3], OFF_LOCATION):  # not what stands there
+            x, y = result.pose[:2, 3]
+            result = dataclasses.replace(result, pose=None, reason=f"'{name}' was seen at ({x:.3f}, {y:.3f}) m, "
+                                                                   f"off '{location}'")
         if add:
             self._add_view(result.others if result.found and result.others is not None else result.cloud)
         return result
 
-    def _glimpse(self, location: str) -> None:
+    def _glimpse(self, location: str, skip: str | None = None) -> None:
         """Locate in the current view, where nothing is in the gripper, every glass not yet located
         or glimpsed (:attr:`Memory.glimpses`), in up to :data:`FRAMES_PER_LOOK` captures: a glass
         that the robot later looks for past what it holds (the pour's container) has its foot
         hidden there, and is placed 2-3 cm off along the view, while seen with a free hand it is
-        placed to a few millimetres."""
+        placed to a few millimetres. ``skip``: a glass not glimpsed (the one looked for next)."""
         for other, model in self.models.items():
-            for _ in range(FRAMES_PER_LOOK if model.transparent else 0):  # each look a new capture
+            for _ in range(FRAMES_PER_LOOK if model.transparent and other != skip else 0):  # each a new capture
                 if other in self.memory.poses or other in self.memory.glimpses:
                     break
                 seen = self._locate(other, location, add=False)

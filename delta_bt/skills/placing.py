@@ -4,7 +4,8 @@ The place demonstration lowers the object from about 12 cm above its spot. On a 
 above leaves less room than that: the motion is then kept below the board, and it enters
 horizontally along the gripper's axis, the way a bottle is slid onto a shelf. An object set
 between two others stands in the middle of the free stretch of the line joining them
-(:func:`between_spot`), or is refused before the arm moves when that stretch is too short.
+(:func:`between_spot`), or is refused before the arm moves when that stretch is too short. The
+hand lets go as wide as the room around allows (:func:`release_width`).
 """
 
 from __future__ import annotations
@@ -20,6 +21,17 @@ from delta_bt.world.scene import Fixture
 ENTRY, STEP = POLICIES.place.entry, POLICIES.place.entry_step
 KEEP = POLICIES.place.board_keep
 BETWEEN_KEEP = POLICIES.place.between_keep
+#: How much wider than the grasp (m) the hand opens to let go, widest first (``config/skills.yaml``:
+#: retreat.release_openings).
+RELEASE_OPENINGS = POLICIES.retreat.release_openings
+
+
+def release_width(grasp_width: float, max_width: float, free, openings=RELEASE_OPENINGS) -> float:
+    """The opening (m) to let go of an object held at ``grasp_width``: the widest of ``openings``
+    wider, within the gripper's ``max_width``, at which ``free(width)`` (the fingers touch nothing
+    but the object let go); the narrowest when none is free (the retreat's check then decides)."""
+    widths = [min(max_width, grasp_width + extra) for extra in sorted(openings, reverse=True)]
+    return next((w for w in widths if free(w)), widths[-1])
 
 
 def headroom(xy: np.ndarray, z_bottom: float, height: float, radius: float, fixtures: dict[str, Fixture]) -> float:

@@ -78,21 +78,33 @@ def remove_cylinder(points: np.ndarray, center_xy: np.ndarray, radius: float, z_
 def seen_through(points: np.ndarray, eyes: np.ndarray, center_xy: np.ndarray, radius: float,
                  z_range: tuple[float, float], near: float, far: float) -> np.ndarray:
     """Whether each of ``points`` (N, 3; m) was measured on a ray, from its camera at ``eyes`` (N, 3),
-    that crosses a vertical cylinder (axis at ``center_xy``, ``radius``, heights ``z_range``), at most
-    ``near`` (m) before the cylinder along the ray or ``far`` beyond it: where a stereo network's
-    error on a glass object puts that object's points, along the rays that see it, not around it."""
+    that passes through a vertical cylinder (axis at ``center_xy``, ``radius``, heights ``z_range``),
+    at most ``near`` (m) before the ray enters it or ``far`` after it leaves: where a stereo
+    network's error on a glass object puts that object's points, along the rays that see it, not
+    around it. A ray that crosses only the cylinder's top rim counts: it passes through the glass."""
     points, eyes = np.asarray(points, float).reshape(-1, 3), np.asarray(eyes, float).reshape(-1, 3)
     ray = points - eyes
     length = np.linalg.norm(ray, axis=1)
-    direction = ray / np.maximum(length, 1e-9)[:, None]
-    flat = np.maximum(np.einsum("ij,ij->i", direction[:, :2], direction[:, :2]), 1e-12)
-    # the ray's closest horizontal approach to the axis, and its height there
-    t = np.einsum("ij,ij->i", np.asarray(center_xy)[None] - eyes[:, :2], direction[:, :2]) / flat
-    miss = np.linalg.norm(eyes[:, :2] + t[:, None] * direction[:, :2] - np.asarray(center_xy), axis=1)
-    z = eyes[:, 2] + t * direction[:, 2]
-    along = length - t  # from the ray's closest approach to the axis: negative before it
-    return (miss <= radius) & (z >= z_range[0]) & (z <= z_range[1]) & (along >= -(radius + near)) & (
-        along <= radius + far)
+    d = ray / np.maximum(length, 1e-9)[:, None]
+    # the horizontal circle: |e + s d - c|^2 = r^2 in the ray's length s, a s^2 + 2 b s + k = 0
+    offset = eyes[:, :2] - np.asarray(center_xy, float)
+    a = np.einsum("ij,ij->i", d[:, :2], d[:, :2])
+    b = np.einsum("ij,ij->i", d[:, :2], offset)
+    k = np.einsum("ij,ij->i", offset, offset) - radius**2
+    vertical = a < 1e-12
+    root = np.sqrt(np.maximum(b**2 - a * k, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_in = np.where(vertical, np.where(k <= 0, -np.inf, np.inf), (-b - root) / a)
+        s_out = np.where(vertical, np.where(k <= 0, np.inf, -np.inf), (-b + root) / a)
+        # the slab between the heights
+        low, high = (z_range[0] - eyes[:, 2]) / d[:, 2], (z_range[1] - eyes[:, 2]) / d[:, 2]
+    flat = np.abs(d[:, 2]) < 1e-12
+    inside_z = (eyes[:, 2] >= z_range[0]) & (eyes[:, 2] <= z_range[1])
+    z_in = np.where(flat, np.where(inside_z, -np.inf, np.inf), np.minimum(low, high))
+    z_out = np.where(flat, np.where(inside_z, np.inf, -np.inf), np.maximum(low, high))
+    enter, leave = np.maximum(s_in, z_in), np.minimum(s_out, z_out)
+    crosses = (b**2 - a * k >= 0) & (enter <= leave) & (leave > 0)
+    return crosses & (length >= enter - near) & (length <= leave + far)
 
 
 def fixture_distance(points: np.ndarray, fixtures) -> np.ndarray:
@@ -152,14 +164,17 @@ def build_map(points: np.ndarray, voxel: float = 0.02, fixtures: tuple[Fixture, 
         points: the cloud in the base frame.
         voxel: voxel edge length (m).
         fixtures: known fixtures to include as they are.
-        min_points: points needed to call a voxel occupied (1 keeps thin surfaces).
+        min_points: distinct points needed to call a voxel occupied (1 keeps thin surfaces): points
+            in one cell of a quarter of the voxel count once, so that the same stray reading seen
+            again in the next frames of a view does not add up to a surface.
     """
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     if voxel <= 0.0:
         raise ValueError("voxel size must be positive")
     if len(points) == 0:
         return CollisionMap((), tuple(fixtures), voxel)
-    keys = np.floor(points / voxel).astype(np.int64)
+    fine = np.unique(np.floor(points / (voxel / 4)).astype(np.int64), axis=0)
+    keys = np.floor_divide(fine, 4)
     origin = keys.min(axis=0)
     cells, counts = np.unique(keys - origin, axis=0, return_counts=True)
     cells = cells[counts >= min_points]

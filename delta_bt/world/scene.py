@@ -76,11 +76,12 @@ class Location:
     yaw: float
     surface_z: float
 
-    def contains(self, xy: np.ndarray) -> bool:
-        """Whether the point ``xy`` (m) lies inside the rectangle."""
+    def contains(self, xy: np.ndarray, margin: float = 0.0) -> bool:
+        """Whether the point ``xy`` (m) lies inside the rectangle, grown by ``margin`` (m) each side."""
         c, s = np.cos(-self.yaw), np.sin(-self.yaw)
         dx, dy = xy[0] - self.center[0], xy[1] - self.center[1]
-        return bool(abs(c * dx - s * dy) <= self.size[0] / 2 and abs(s * dx + c * dy) <= self.size[1] / 2)
+        return bool(abs(c * dx - s * dy) <= self.size[0] / 2 + margin
+                    and abs(s * dx + c * dy) <= self.size[1] / 2 + margin)
 
 
 @dataclass

@@ -12,6 +12,7 @@ from delta_bt.skills.placing import (
     enter_under,
     entry_length,
     headroom,
+    release_width,
     taken_by,
 )
 from delta_bt.skills.retarget import facing_base, hand_yaw, straighten, transfer_pour
@@ -155,3 +156,22 @@ def test_a_spot_is_taken_by_an_object_standing_within_its_keep():
     # 35 + 35 + 10 = 80 mm: the beaker 120 mm off is clear, 79 mm off it is in the way
     assert taken_by(np.array([0.0, 0.0]), 0.035, others, keep=0.01) is None
     assert taken_by(np.array([0.0, 0.041]), 0.035, others, keep=0.01) == "beaker"
+
+
+def test_the_hand_lets_go_as_wide_as_the_room_around_allows():
+    tried = []
+
+    def free_below(limit):
+        def free(width):
+            tried.append(round(width, 3))
+            return width <= limit
+        return free
+
+    # an 80 mm grasp in the open: 30 mm wider, within the 106 mm stroke
+    assert release_width(0.08, 0.106, free_below(1.0), (0.03, 0.02)) == 0.106 and tried == [0.106]
+    # a 60 mm grasp between neighbours that leave 84 mm: the narrower of the two
+    tried.clear()
+    assert release_width(0.06, 0.106, free_below(0.084), (0.03, 0.02)) == 0.08 and tried == [0.09, 0.08]
+    # nothing free: the narrowest, for the retreat's own check to judge
+    assert release_width(0.06, 0.106, free_below(0.0), (0.02, 0.03)) == 0.08
+

@@ -89,6 +89,23 @@ def test_a_glass_objects_points_are_found_along_the_rays_that_saw_it():
     assert not seen_through(above[None], eye[None], centre, radius, heights, near=0.06, far=0.025)[0]
 
 
+def test_a_ray_over_a_glass_rim_that_crosses_its_far_wall_sees_through_it():
+    # the same glass; a ray that passes 5 mm above its top over the axis (z = 0.125 there)
+    # descends 0.275 m in 0.5 m: 4 cm on it meets the far wall 22 mm lower, below the rim
+    eye = np.array([0.0, 0.0, 0.4])
+    centre, radius, heights = np.array([0.5, 0.0]), 0.04, (0.0, 0.12)
+    over_axis = np.array([0.5, 0.0, 0.125])
+    ray = (over_axis - eye) / np.linalg.norm(over_axis - eye)
+    # where the ray leaves the cylinder: horizontally 4 cm past the axis (the slope is 0.55)
+    leave = float(np.linalg.norm(over_axis - eye)) + 0.04 / float(np.hypot(ray[0], ray[1]))
+    points = np.array([eye + ray * (leave + 0.06), eye + ray * (leave + 0.09)])  # 6 and 9 cm beyond the wall
+    own = seen_through(points, np.tile(eye, (2, 1)), centre, radius, heights, near=0.06, far=0.075)
+    assert own.tolist() == [True, False]
+    # a camera looking straight down the axis sees through the glass's whole height
+    down = np.array([[0.5, 0.0, 0.4]])
+    assert seen_through(np.array([[0.5, 0.0, 0.05]]), down, centre, radius, heights, near=0.06, far=0.0)[0]
+
+
 def test_points_near_an_object_follow_its_frame_as_it_tilts():
     upright = geo.transform(t=(0.5, 0.0, 0.1))
     points = np.array([[0.5 + 0.033 + 0.025, 0.0, 0.2],   # 25 mm off the side of a 33 mm radius
@@ -99,3 +116,13 @@ def test_points_near_an_object_follow_its_frame_as_it_tilts():
     tipped = upright @ geo.transform(geo.rot_y(np.pi / 2))  # lying along +x: its top is at x = 0.7
     assert near_object(np.array([[0.72, 0.0, 0.1], [0.5, 0.0, 0.19]]), tipped, 0.033, 0.2, 0.03).tolist() == [
         True, False]
+
+
+def test_a_stray_reading_seen_again_in_more_frames_is_not_a_surface():
+    stray = np.array([[0.304, 0.333, 0.085]] * 4 + [[0.304, 0.338, 0.080], [0.302, 0.325, 0.095]])  # 3 cells
+    assert build_map(stray, 0.02, min_points=4).boxes == ()
+    # a patch of a surface, 1 cm square in 2.5 mm steps, in one voxel: 4 of its 5 mm cells
+    u, v = np.meshgrid(np.arange(4) * 0.0025, np.arange(4) * 0.0025)
+    patch = np.column_stack([0.401 + u.ravel(), 0.201 + v.ravel(), np.full(16, 0.051)])
+    occupied = build_map(patch, 0.02, min_points=4)
+    assert len(occupied.boxes) == 1 and occupied.occupied(np.array([[0.41, 0.21, 0.05]]))[0]

@@ -3,7 +3,7 @@ import pytest
 from helpers import SCENE_NAMES, SCENES
 
 from delta_bt.errors import ConfigError, SceneError
-from delta_bt.world.scene import load_scene
+from delta_bt.world.scene import Location, load_scene
 
 
 @pytest.mark.parametrize("name", SCENE_NAMES)
@@ -166,3 +166,9 @@ def test_a_fixtures_bounding_box_corners():
     assert corners.shape == (8, 3)
     np.testing.assert_allclose(corners.mean(axis=0), [0.5, 0.0, 0.1], atol=1e-12)
     np.testing.assert_allclose([corners[:, 2].min(), corners[:, 2].max()], [0.0, 0.2], atol=1e-12)
+
+
+def test_a_location_contains_a_point_within_its_rectangle_grown_by_a_margin():
+    turned = Location("area", "table", (0.6, 0.0), (0.36, 0.2), np.pi / 2, 0.0)  # 0.2 m along x now
+    assert turned.contains(np.array([0.69, 0.17])) and not turned.contains(np.array([0.71, 0.0]))
+    assert turned.contains(np.array([0.71, 0.0]), margin=0.02) and not turned.contains(np.array([0.73, 0.0]), 0.02)

@@ -71,8 +71,10 @@ GLASS_NEAR = 0.075
 #: where the network's depth through glass lies between the glass and what is behind it (a rim
 #: against the table it looks down on, above all). Of the stray points above the table beyond a
 #: glass in the chemical lab (seeds 2000 and 2003, two views of each object), 90 % lie within
-#: 7.5 cm of where the ray leaves the glass and 92 % within this. The price: an unknown object up
-#: to this far behind a glass, seen only through it, is not in the map until it is seen past it.
+#: 7.5 cm of where the ray leaves the glass and 93 % within this (at variation 0, six of them
+#: 10-15 cm beyond a beaker's rim, 3 cm above the table, blocked the place of the cup behind it).
+#: The price: an unknown object up to this far behind a glass, seen only through it, is not in the
+#: map until it is seen past it.
 GLASS_FAR = 0.15
 #: Two views' estimates are of one glass when where their bearings cross lies within this (m) of
 #: each (:func:`delta_bt.perception.bearings.bearings_agree`): each may be 2-3 cm off along its own

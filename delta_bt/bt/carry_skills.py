@@ -10,12 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
-from delta_bt.bt.views import SECOND_VIEW_TURN
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
-from delta_bt.perception.bearings import turned_about
 from delta_bt.skill_config import POLICIES
 from delta_bt.skills import placing
 from delta_bt.skills.retarget import hand_yaw, transfer_pour, upright_over_spout
@@ -174,19 +172,13 @@ class CarrySkills:
         return True, ""
 
     def _look_past(self, name: str, location: str, T_expected: np.ndarray):
-        """``name`` looked for from the view of ``location`` turned :data:`SECOND_VIEW_TURN` about
-        where it was left, one way, then the other (a glass set down behind another, its foot hidden
-        and its liquid poured out, shows whole from the side), prompted with where it was left
-        (within the place's tolerance); the first result that finds it, else None. The camera
-        returns to its view of ``location``."""
-        found, base = None, self._view_pose(location)
-        for turn in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN):
-            if not self._move_to(turned_about(base, T_expected[:2, 3], turn), f"a look past what hides {name}")[0]:
-                continue
-            result = self._locate(name, location, expect=(T_expected, PLACE_TOLERANCE[0]))
-            if result.found:
-                found = result
-                break
+        """``name`` looked for from the view of ``location`` turned about where it was left, one
+        way, then the other, prompted with that spot within the place's tolerance
+        (:meth:`_turned_looks`): a glass set down behind another, its foot hidden and its liquid
+        poured out, shows whole from the side. The first look that finds it, else None; the
+        camera returns to its view of ``location``."""
+        found = next(self._turned_looks(name, location, T_expected, PLACE_TOLERANCE[0], [self._view_pose(location)]),
+                     None)
         self._view(location)
         return found
 

@@ -258,31 +258,38 @@ class RobotSkills(RobotView, CarrySkills, MakingRoom):
             result = self._locate(name, action.args[1])
             if result.found:
                 break
-        past_held = self.memory.held is not None and self.models[name].transparent
-        glimpse = self.memory.glimpses.get(name) if past_held else None
-        if not result.found and glimpse is None:
+        if self.memory.held is not None and self.models[name].transparent:  # seen past what it holds
+            T = self._past_held(name, action.args[1], result)
+            if T is None:
+                return False, f"lookfor {name}: {result.reason}"
+            self.memory.poses[name] = T
+        elif not result.found:
             return False, f"lookfor {name}: {result.reason}"
-        if not result.found:  # what the hand holds hides it: a glass the robot has not moved since a
-            self.memory.poses[name] = glimpse  # free-handed view saw it stands where that view saw it
-        elif self.memory.held is None:
-            self.memory.poses[name] = result.pose
-            self._glimpse(action.args[1])
-        elif past_held:  # seen past what it holds: its foot hidden, its range uncertain
-            if glimpse is not None and np.linalg.norm(glimpse[:2, 3] - result.pose[:2, 3]) >= SECOND_VIEW_AGREE:
-                # seen far from where a free-handed view saw it: looked for there too, prompted with
-                # the spot, before the far one is believed (what the hand holds hides much of the
-                # view, and another glass's part may be taken for it)
-                there = self._locate(name, action.args[1], expect=(glimpse, SECOND_VIEW_AGREE), add=False)
-                if there.found and np.linalg.norm(glimpse[:2, 3] - there.pose[:2, 3]) < SECOND_VIEW_AGREE:
-                    result = there
-            if glimpse is not None and np.linalg.norm(glimpse[:2, 3] - result.pose[:2, 3]) < SECOND_VIEW_AGREE:
-                self.memory.poses[name] = glimpse  # where a free-handed view saw it, as it is seen now
-            else:
-                self.memory.poses[name] = self._second_view(name, action.args[1], result)
         else:
             self.memory.poses[name] = result.pose
+            if self.memory.held is None:
+                self._glimpse(action.args[1])
         self.memory.unseen_since_release.discard(name)  # seen where it stands now
         return True, ""
+
+    def _past_held(self, name: str, location: str, result) -> np.ndarray | None:
+        """Where the glass ``name``, looked for past what the hand holds (``result``), stands: its
+        foot hidden, its range uncertain. Where a free-handed view glimpsed it (the robot has not
+        moved it since), there: when this look agrees, when it finds nothing (what the hand holds
+        hides it) and when, seen far off, it is seen there too at a look prompted with the spot
+        (another glass's part may be taken for it); otherwise this look's pose fixed by a second
+        view (:meth:`_second_view`). None when neither sees it."""
+        glimpse = self.memory.glimpses.get(name)
+        if glimpse is None:
+            return self._second_view(name, location, result) if result.found else None
+
+        def agrees(seen) -> bool:
+            return seen.found and float(np.linalg.norm(glimpse[:2, 3] - seen.pose[:2, 3])) < SECOND_VIEW_AGREE
+
+        if not result.found or agrees(result):
+            return glimpse
+        there = self._locate(name, location, expect=(glimpse, SECOND_VIEW_AGREE), add=False)
+        return glimpse if agrees(there) else self._second_view(name, location, result)
 
     def _schedule(self, attempt: int) -> PerturbationSchedule:
         return PerturbationSchedule() if attempt == 0 else PerturbationSchedule(

@@ -294,23 +294,26 @@ class RobotView:
         bases = [self._view_pose(location)]
         if not np.allclose(bases[0], start, atol=1e-3):
             bases.append(start)
-        moved = False
-        for base, turn in ((b, t) for b in bases for t in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN)):
-            ok, _ = self._move_to(turned_about(base, T[:2, 3], turn), f"second view of {name}")
-            moved |= ok
-            if not ok:
-                continue
-            # where the first view saw it: another glass in line with it is not taken for it
-            second = self._locate(name, location, expect=(T, SECOND_VIEW_AGREE))
-            if not second.found:
-                continue
+        # prompted with where the first view saw it: another glass in line with it is not taken for it
+        for second in self._turned_looks(name, location, T, SECOND_VIEW_AGREE, bases):
             positions, eyes = np.array([T[:2, 3], second.pose[:2, 3]]), np.array([eye[:2], self._eye()[:2]])
             if bearings_agree(positions, eyes, SECOND_VIEW_AGREE):
                 T[:2, 3] = fuse_bearings(positions, eyes)
                 break
+        moved = not np.allclose(self._tool_pose(), start, atol=1e-3)
         if moved and not self._move_to(start, f"back from the second view of {name}")[0]:
             self._view(location)
         return T
+
+    def _turned_looks(self, name: str, location: str, T: np.ndarray, within: float, bases: list[np.ndarray]):
+        """``name`` looked for from each view of ``bases`` (tool poses) turned :data:`SECOND_VIEW_TURN`
+        about ``T``'s axis, one way, then the other, each look prompted with ``T`` (within ``within``,
+        m): yields each look that finds it, the camera where it looked from."""
+        for base, turn in ((b, t) for b in bases for t in (SECOND_VIEW_TURN, -SECOND_VIEW_TURN)):
+            if self._move_to(turned_about(base, T[:2, 3], turn), f"a view of {name} turned about it")[0]:
+                seen = self._locate(name, location, expect=(T, within))
+                if seen.found:
+                    yield seen
 
     def _view_pose(self, location: str) -> np.ndarray:
         aim = VIEW_AIM if self.memory.held is None else VIEW_AIM_HOLDING

@@ -24,6 +24,12 @@ grasp:
   # m, centring the fingers in their corridor keeps at least this between an inner face and the
   # object (the tracking tolerance is 2 mm).
   corridor_keep: 0.002
+  # m, a grasp's last stretch runs straight along the grasp axis (a human's approach curves, the
+  # fingers must enter a compartment between its dividers straight): 12 cm is the depth of a
+  # bottle's compartment to its middle, plus the fingers' length.
+  straight: 0.12
+  # m, room left before the straight stretch for the tracker to turn onto it.
+  straight_gap: 0.03
 corridor:
   # m, obstacles farther than this beyond a finger's outer face do not constrain it (twice the
   # finger's thickness).

@@ -178,7 +178,7 @@ def _demo_parse(args: argparse.Namespace) -> int:
 
 
 def _mesh_add(args: argparse.Namespace) -> int:
-    from delta_bt.skills.mesh_db import add_mesh
+    from delta_bt.skills.mesh_index import add_mesh
 
     path = add_mesh(args.file, args.name, args.category, args.material, args.scale, args.up)
     print(f"added '{args.name}' ({args.category}, {args.material}) as {path}")
@@ -186,7 +186,7 @@ def _mesh_add(args: argparse.Namespace) -> int:
 
 
 def _mesh_list(args: argparse.Namespace) -> int:
-    from delta_bt.skills.mesh_db import list_meshes
+    from delta_bt.skills.mesh_index import list_meshes
 
     for entry in list_meshes():
         print(f"{entry.name:<20} {entry.category:<12} {entry.material:<12} {entry.source}")

@@ -21,6 +21,8 @@ class GraspPolicy:
     turns_deg: tuple[float, ...]
     entry_max_turn_deg: float
     corridor_keep: float
+    straight: float
+    straight_gap: float
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,9 @@ import pytest
 
 from delta_bt import config
 from delta_bt.errors import ConfigError
-from delta_bt.motion.last_inch import ENTRY_MAX_TURN, GRASP_TURNS
+from delta_bt.motion.corridor import ENTRY_MAX_TURN
 from delta_bt.skill_config import POLICIES, load_skill_config
+from delta_bt.skills.shaping import TURNS
 
 SHIPPED = config.CONFIG_ROOT / "skills.yaml"
 
@@ -16,7 +17,7 @@ SHIPPED = config.CONFIG_ROOT / "skills.yaml"
 def test_the_shipped_numbers_load_typed_and_reach_the_modules():
     assert load_skill_config() == POLICIES
     assert POLICIES.grasp.clearance == 0.008 and POLICIES.retreat.lifts[0] == (0.0, 0.05)
-    np.testing.assert_allclose(np.degrees(GRASP_TURNS), POLICIES.grasp.turns_deg)
+    np.testing.assert_allclose(np.degrees(TURNS), POLICIES.grasp.turns_deg)
     assert np.isclose(np.degrees(ENTRY_MAX_TURN), POLICIES.grasp.entry_max_turn_deg)
 
 

@@ -15,7 +15,7 @@ from delta_bt.motion.global_planner import GlobalPlannerConfig
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
 from delta_bt.skill_config import POLICIES
-from delta_bt.skills import placing
+from delta_bt.skills import placing, shaping
 from delta_bt.skills.retarget import hand_yaw, transfer_pour, upright_over_spout
 from delta_bt.world.objects import ObjectModel, load_catalogue
 
@@ -83,12 +83,10 @@ class CarrySkills:
         # A reference container is checked as its mesh at its estimated pose, not as 2 cm voxels (a
         # pour passes its rim by a couple of centimetres).
         cmap = self._map(without=reference_name)
+        target = None if reference is None else (reference, T_base_ref)
         planner = LastInchPlanner(self.robot, cmap, self.arm.gripper_width(), held=self._held(),
-                                  transit_held=self._held(TRANSIT_MARGIN),
-                                  target=reference, schedule=self._schedule(attempt), tracking_config=tracking,
-                                  face_base=skill == "pour", carry_tilt=self._carry_tilt(),
-                                  free_yaw=skill == "place" and obj.rotationally_symmetric, cancel=self.cancel,
-                                  align=skill != "place",
+                                  transit_held=self._held(TRANSIT_MARGIN), target=target, tracking_config=tracking,
+                                  carry_tilt=self._carry_tilt(), cancel=self.cancel,
                                   global_config=GlobalPlannerConfig(time_budget_s=PLANNING_S * (attempt + 1)))
         if skill == "place":
             # Set down as demonstrated about the target, whose yaw was chosen for the arm
@@ -106,13 +104,18 @@ class CarrySkills:
                                              self.env.fixtures)
                 W = placing.enter_under(W, room, entry)
                 T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
-        plan = planner.plan(self.arm.joint_positions(), T_base_ref, T_ref_tool)
+        schedule = self._schedule(attempt)
+        if skill == "pour":  # from the base's side of a round container, or from another side of it
+            candidates = shaping.pour(T_base_ref, T_ref_tool, schedule)
+        else:  # as demonstrated about the spot; from other sides where the held object's yaw is free
+            candidates = shaping.as_demonstrated(T_base_ref, T_ref_tool, schedule,
+                                                 shaping.TURNS if obj.rotationally_symmetric else ())
+        plan = planner.plan(self.arm.joint_positions(), candidates)
         self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
         self._note_contact(plan.collisions)
         if not plan.ok:
             return False, f"{what}: {plan.reason}"
         # on the way the held container stays within its carry tilt; the last inch tilts it as demonstrated
-        target = None if reference is None else (reference, T_base_ref)
         checkers = (MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target,
                                   carry_tilt=self._carry_tilt()),
                     MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target))

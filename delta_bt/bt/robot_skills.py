@@ -15,10 +15,13 @@ into work for a :class:`delta_bt.bt.behaviours.Skill` leaf:
 * ``initpose()``: back to the home configuration (holding a container: to the home pose's place,
   the container upright, :func:`delta_bt.skills.carrying.upright_tool`).
 
-The skills with an object in the gripper (place, place back, place in front, pour) are in
-:mod:`delta_bt.bt.carry_skills`; what the robot sees and keeps of its views (the collision map,
-its own pixels and points) in :mod:`delta_bt.bt.robot_view`; moving a neighbour out of a grasp's
-way in :mod:`delta_bt.bt.making_room`.
+The pick is in :mod:`delta_bt.bt.pick_skill`; the skills with an object in the gripper (place,
+place back, place in front, place between, pour) in :mod:`delta_bt.bt.carry_skills`; looking for
+an object (LookFor, glimpses, second views) in :mod:`delta_bt.bt.looking`; what the robot sees
+and keeps of its views (the collision map, its own pixels and points) in
+:mod:`delta_bt.bt.robot_view`; moving a neighbour out of a grasp's way in
+:mod:`delta_bt.bt.making_room`. Their motions are shaped by the pure policies of
+:mod:`delta_bt.skills` (grasping, shaping, placing, clearing) before the last-inch planner plans them.
 
 Every trajectory is validated before it is sent to the robot (:mod:`delta_bt.motion.validate`).
 """
@@ -31,24 +34,24 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.bt.carry_skills import TRANSIT_MARGIN, CarrySkills
+from delta_bt.bt.looking import Looking
 from delta_bt.bt.making_room import MakingRoom
 from delta_bt.bt.memory import Memory
 from delta_bt.bt.perception_stack import PerceptionStack
-from delta_bt.bt.robot_view import FRAMES_PER_LOOK, SECOND_VIEW_AGREE, RobotView
+from delta_bt.bt.pick_skill import PickSkill
+from delta_bt.bt.robot_view import RobotView
 from delta_bt.bt.skill_table import SKILLS
-from delta_bt.bt.views import LOOK_RETRY_BACK
 from delta_bt.cancel import CancelToken
 from delta_bt.errors import CancelledError
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
-from delta_bt.motion.last_inch import LastInchPlanner, PerturbationSchedule
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
-from delta_bt.skill_config import POLICIES
 from delta_bt.skills.carrying import carry_tilt, upright_tool
 from delta_bt.skills.mesh_db import padded
+from delta_bt.skills.shaping import PerturbationSchedule
 from delta_bt.skills.trajectory_db import TrajectoryDB
 from delta_bt.types import GroundAction
 from delta_bt.world.guarded_arm import GuardedArm
@@ -58,30 +61,8 @@ from delta_bt.world.robot_config import Robot
 from delta_bt.world.robot_state import HOME
 from delta_bt.world.scene import Environment
 
-#: Opening beyond the object's diameter when approaching a grasp, tried first on a glass where the
-#: space allows, and how near its width the fingers must stop (m; ``config/skills.yaml``: grasp).
-GRASP_CLEARANCE = POLICIES.grasp.clearance
-GRASP_WIDE_CLEARANCE = POLICIES.grasp.wide_clearance
-GRASP_WIDTH_TOLERANCE = POLICIES.grasp.width_tolerance
-#: Straight tool motions tried in turn, (back along the tool axis, up) in m, the first free one is
-#: made (:meth:`RobotSkills._move_away`): the lift after a grasp, then back out of a compartment
-#: (``config/skills.yaml``: retreat).
-LIFTS = POLICIES.retreat.lifts
-PICK_RETREATS = POLICIES.retreat.pick
 
-
-def grasp_openings(diameter: float, stroke: float, transparent: bool = True) -> tuple[float, ...]:
-    """The finger openings (m) a grasp of an object ``diameter`` wide tries, widest first: for a
-    ``transparent`` one, whose outline-based pose may be a centimetre off, with
-    :data:`GRASP_WIDE_CLEARANCE`; then with :data:`GRASP_CLEARANCE` (an opaque object's pose is
-    within a millimetre or two, and wider fingers only sweep closer to its neighbours); each within
-    the gripper's ``stroke`` (the wide one only when it is wider)."""
-    least = min(stroke, diameter + GRASP_CLEARANCE)
-    wide = min(stroke, diameter + GRASP_WIDE_CLEARANCE)
-    return (wide, least) if transparent and wide > least + 1e-6 else (least,)
-
-
-class RobotSkills(RobotView, CarrySkills, MakingRoom):
+class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
     """Skills on a world's robot and camera, for a scene's environment.
 
     Args:
@@ -245,141 +226,9 @@ class RobotSkills(RobotView, CarrySkills, MakingRoom):
         self._look()
         return True, ""
 
-    def _lookfor(self, action, attempt):
-        name = action.args[0]
-        ok, why = self._view(action.args[1], back=LOOK_RETRY_BACK * attempt)
-        if not ok:
-            return False, why
-        if self.memory.held is None and self.models[name].transparent:
-            # the other glasses in view first: a glass's look leaves out those the robot knows, and
-            # one standing in front of it, unknown, may be taken for part of it
-            self._glimpse(action.args[1], skip=name)
-        for _ in range(FRAMES_PER_LOOK):  # each a new frame of the view
-            result = self._locate(name, action.args[1])
-            if result.found:
-                break
-        if self.memory.held is not None and self.models[name].transparent:  # seen past what it holds
-            T = self._past_held(name, action.args[1], result)
-            if T is None:
-                return False, f"lookfor {name}: {result.reason}"
-            self.memory.poses[name] = T
-        elif not result.found:
-            return False, f"lookfor {name}: {result.reason}"
-        else:
-            self.memory.poses[name] = result.pose
-            if self.memory.held is None:
-                self._glimpse(action.args[1])
-        self.memory.unseen_since_release.discard(name)  # seen where it stands now
-        return True, ""
-
-    def _past_held(self, name: str, location: str, result) -> np.ndarray | None:
-        """Where the glass ``name``, looked for past what the hand holds (``result``), stands: its
-        foot hidden, its range uncertain. Where a free-handed view glimpsed it (the robot has not
-        moved it since), there: when this look agrees, when it finds nothing (what the hand holds
-        hides it) and when, seen far off, it is seen there too at a look prompted with the spot
-        (another glass's part may be taken for it); otherwise this look's pose fixed by a second
-        view (:meth:`_second_view`). None when neither sees it."""
-        glimpse = self.memory.glimpses.get(name)
-        if glimpse is None:
-            return self._second_view(name, location, result) if result.found else None
-
-        def agrees(seen) -> bool:
-            return seen.found and float(np.linalg.norm(glimpse[:2, 3] - seen.pose[:2, 3])) < SECOND_VIEW_AGREE
-
-        if not result.found or agrees(result):
-            return glimpse
-        there = self._locate(name, location, expect=(glimpse, SECOND_VIEW_AGREE), add=False)
-        return glimpse if agrees(there) else self._second_view(name, location, result)
-
     def _schedule(self, attempt: int) -> PerturbationSchedule:
         return PerturbationSchedule() if attempt == 0 else PerturbationSchedule(
             translations=(0.005 * (attempt + 1),), rotations=(np.radians(3.0 * (attempt + 1)),))
-
-    def _pick(self, action, attempt):
-        name = action.args[0]
-        model, T_obj = self.models[name], self.memory.poses[name]
-        widths = grasp_openings(2 * model.footprint_radius, self.robot.config.gripper.max_width, model.transparent)
-        ok, why = self._open_clear(widths[-1], name)
-        if not ok:
-            return False, f"pick {name}: {why}"
-        demo = self._grasp_at_band(self.db.get("pick"), model)
-        for width in widths:  # the widest whose motion is free (and whose fingers open here)
-            planner = LastInchPlanner(self.robot, self._map(without=name), width, follow_map=self._map(without=name),
-                                      target=model, schedule=self._schedule(attempt), grasp=True,
-                                      cancel=self.cancel)
-            plan = planner.plan(self.arm.joint_positions(), T_obj, demo)
-            if plan.ok and (width == widths[-1] or not self.arm.open_gripper(width).reason):
-                break
-        self.last_waypoints = (T_obj @ demo, plan.waypoints)
-        self._note_contact(plan.collisions)
-        if not plan.ok:  # a neighbour in the way is moved aside (:mod:`delta_bt.bt.making_room`)
-            return self._blocked(action, attempt, f"pick {name}: {plan.reason}")
-        if self.arm.gripper_width() > width + 1e-4:  # a wider try opened the fingers, then failed
-            self.arm.open_gripper(width)
-        for trajectory, checker_map, what in ((plan.approach, self._map(without=name), "approach"),
-                                              (plan.follow, self._map(without=name), "last inch")):
-            checker = MotionChecker(self.robot, checker_map, width, target=(model, T_obj))
-            ok, why = self._run(trajectory, checker, f"pick {name}: {what}")
-            if not ok:
-                return False, why
-        grasp = self.arm.close_gripper()
-        expected = 2 * model.outer_radius_at((model.spec.grasp_band[0] + model.spec.grasp_band[1]) / 2)
-        if not grasp.object_detected:
-            return False, f"pick {name}: grasp failed: {grasp.reason or 'the fingers hold nothing'}"
-        if abs(grasp.width - expected) > GRASP_WIDTH_TOLERANCE:
-            return False, (f"pick {name}: grasp failed: the fingers stopped at {grasp.width * 1000:.0f} mm, not about "
-                           f"{expected * 1000:.0f} mm ('{name}' at its grasp band)")
-        self.memory.held = name
-        self.memory.glimpses.pop(name, None)  # it moves now
-        self.memory.T_tool_held = geo.invert(self._tool_pose()) @ T_obj
-        self.memory.picked_from[name] = T_obj.copy()
-        self.memory.picked_at[name] = action.args[1]
-        checker = MotionChecker(self.robot, self._map(without=name), self.arm.gripper_width(), self._held(),
-                                carry_tilt=self._carry_tilt())
-        ok, why = self._move_away(LIFTS, checker, f"pick {name}: lift")
-        if ok:  # out the way the fingers came in, when the space behind allows (a shelf compartment)
-            self._move_away(PICK_RETREATS, checker, f"pick {name}: retreat")
-        # The object has left its place: forget its points in the map.
-        self._forget(T_obj, model)
-        return ok, why
-
-    def _open_clear(self, width: float, target: str) -> tuple[bool, str]:
-        """Open the gripper to ``width`` (m); when something blocks the fingers (after a grasp of
-        ``target`` that closed on nothing, among other objects), back out the way they came in, or
-        up (the target, which the fingers were around, is no obstacle then), and open there."""
-        opened = self.arm.open_gripper(width)
-        if not opened.reason:
-            return True, ""
-        checker = MotionChecker(self.robot, self._map(without=target), self.arm.gripper_width())
-        ok, why = self._move_away(PICK_RETREATS + LIFTS, checker, "back out to open the gripper")
-        if not ok:
-            return False, f"cannot open the gripper ({opened.reason}); {why}"
-        opened = self.arm.open_gripper(width)
-        return (True, "") if not opened.reason else (False, f"cannot open the gripper: {opened.reason}")
-
-    @staticmethod
-    def _grasp_at_band(entry, model: ObjectModel) -> np.ndarray:
-        """The pick demonstration shifted along the object's axis so that its grasp lands in the middle
-        of this object's grasp band (the demonstrated object's grasp height does not transfer), and
-        for a symmetric object sideways and in roll so that the fingers close level about the axis:
-        the parsed grasp's sideways offset (a few mm) and roll (a degree or two) are demonstration
-        error, and the fingers have only millimetres to spare in a tight shelf."""
-        T = entry.T_ref_ee.copy()
-        lo, hi = model.spec.grasp_band
-        T[:, 2, 3] += (lo + hi) / 2 - T[-1, 2, 3]
-        if model.rotationally_symmetric:
-            approach = T[-1, :2, 2] / max(np.linalg.norm(T[-1, :2, 2]), 1e-9)
-            offset = T[-1, :2, 3]
-            T[:, :2, 3] -= offset - approach * float(offset @ approach)
-            # Level the closing axis (the tool's y) too: a parsed roll of a degree or two tilts the
-            # fingers across the whole height of a bottle.
-            z = T[-1, :3, 2]
-            y = np.cross([0.0, 0.0, 1.0], z)
-            if np.linalg.norm(y) > 1e-6:
-                y = y / np.linalg.norm(y) * np.sign(float(y @ T[-1, :3, 1]) or 1.0)
-                R_level = np.column_stack([np.cross(y, z), y, z])
-                T[:, :3, :3] = T[:, :3, :3] @ (T[-1, :3, :3].T @ R_level)
-        return T
 
     def _move_away(self, moves, checker: MotionChecker, what: str) -> tuple[bool, str]:
         """The first free straight tool motion of ``moves``, (back along the tool axis, up) in m."""

@@ -25,6 +25,7 @@ import numpy as np
 from delta_bt import config
 from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.corridor import GraspCorridor
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
 from delta_bt.motion.last_inch import LastInchPlanner
@@ -33,7 +34,9 @@ from delta_bt.motion.tracking import Tracker
 from delta_bt.motion.validate import validate
 from delta_bt.sim.cloud import object_cloud
 from delta_bt.sim.simulator import KinematicSimulator
+from delta_bt.skills import grasping
 from delta_bt.skills.retarget import retarget
+from delta_bt.skills.shaping import PerturbationSchedule
 from delta_bt.world.collision_map import build_map, remove_cylinder
 from delta_bt.world.robot_config import Robot
 from delta_bt.world.scene import PlacedObject, load_scene
@@ -163,10 +166,12 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
 def _as_the_skill(scene, robot, home, target, follow_map, width, demo, planner_config) -> tuple[bool, float, str]:
     """(executed, planning time in s, why not) of the pick of ``target`` planned as the pick skill
     plans it and executed in the simulator (SIMULATION)."""
-    planner = LastInchPlanner(robot, follow_map, width, follow_map=follow_map, target=target.model, grasp=True,
+    planner = LastInchPlanner(robot, follow_map, width, target=(target.model, target.T_world_object),
                               global_config=planner_config)
+    corridor = GraspCorridor(robot, follow_map, width, target.model.footprint_radius)
     started = time.perf_counter()
-    plan = planner.plan(home, target.T_world_object, demo)
+    plan = planner.plan(home, grasping.grasp(target.T_world_object, demo, robot.tool_pose(home),
+                                             PerturbationSchedule(), corridor))
     seconds = time.perf_counter() - started  # IK, global planning, tracking and validation, every try
     if not plan.ok:
         return False, seconds, f"not planned: {plan.reason}"

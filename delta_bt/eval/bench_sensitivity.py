@@ -29,12 +29,12 @@ def specs(trials: int, seed: int, scales=SCALES) -> list[TrialSpec]:
 
 def plot(result: dict, path: str | Path) -> Path:
     """The success-rate curves as a PNG."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from delta_bt.eval.report import save_png
 
-    fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+    fig = Figure(figsize=(6, 4), dpi=120)
+    ax = fig.subplots()
     for task, rates in result["tasks"].items():
         ax.plot(result["scales"], [100 * r for r in rates], marker="o", label=task.replace("_", " "))
     ax.set_xlabel("learned-stereo error scale (x the calibrated model)")
@@ -45,11 +45,7 @@ def plot(result: dict, path: str | Path) -> Path:
     ax.legend()
     ax.set_title(f"{result['trials']} trials per point, seeds {result['seed']}-{result['seed'] + result['trials'] - 1}")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_png(fig, path)
 
 
 def run(trials: int = 3, seed: int = 2000, workers: int = 2, plot_path: str = "sensitivity.png") -> dict:

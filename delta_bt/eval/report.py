@@ -106,6 +106,16 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
+def save_png(figure, path: str | Path) -> Path:
+    """Write the matplotlib ``figure`` to ``path`` as a PNG (its folder made, the file replaced whole)."""
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_bytes_atomic(path, buffer.getvalue())
+    return path
+
+
 def chart(rows: list[dict]) -> bytes:
     """A PNG: per task, one stacked bar per row: the share of trials that succeeded and of each
     failure category."""

@@ -13,10 +13,14 @@ angle wherever the compartment is off that ray.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.skill_config import POLICIES
+from delta_bt.world.collision_map import CollisionMap
+from delta_bt.world.robot_config import Robot
 from delta_bt.world.scene import Fixture
 
 #: Obstacles farther than this (m) beyond a finger's outer face do not constrain it; an obstacle
@@ -117,3 +121,54 @@ def entry_turn(T_base_grasp: np.ndarray, fixtures, opening: float, thickness: fl
              for u in _walls_beside(T_base_grasp, fixtures, opening, thickness, depth, heights)]
     turns = [t for t in turns if abs(t) <= max_turn]
     return float(np.mean(turns)) if turns else 0.0
+
+
+#: The most (rad) the walls beside a grasp's entry turn it; what centring the fingers keeps
+#: between an inner face and the object (m); a grasp's straight entry (m). Reasons in
+#: ``config/skills.yaml``: grasp.
+ENTRY_MAX_TURN = float(np.radians(POLICIES.grasp.entry_max_turn_deg))
+CORRIDOR_KEEP = POLICIES.grasp.corridor_keep
+STRAIGHT = POLICIES.grasp.straight
+
+
+def finger_size(robot: Robot) -> tuple[float, float]:
+    """A finger's thickness along the closing axis and its pads' extent along the tool x (m)."""
+    gripper = robot.config.gripper
+    links = {robot.model.joints[j].child for j in gripper.finger_joints}
+    fingers = [s for s in robot.model.shapes if s.link in links and s.kind == "box"]
+    return max((s.dims[1] for s in fingers), default=0.0), gripper.pad_width
+
+
+@dataclass(frozen=True)
+class GraspCorridor:
+    """Where the open fingers fit around a grasp of an object ``radius`` m at its grasp band, for
+    ``robot``'s fingers opened to ``width`` m among ``cmap``'s obstacles (the target's own points
+    removed), with a straight entry of ``straight`` m: the corridor of
+    :mod:`delta_bt.skills.grasping`'s policy."""
+
+    robot: Robot
+    cmap: CollisionMap
+    width: float
+    radius: float
+    straight: float = STRAIGHT
+
+    def entry_turn(self, T_base_grasp: np.ndarray) -> float:
+        """The turn (rad) about the vertical through the grasp that lays its straight entry along
+        the known walls beside it (:func:`entry_turn`)."""
+        thickness, pad = finger_size(self.robot)
+        z = float(T_base_grasp[2, 3])
+        return entry_turn(T_base_grasp, self.cmap.fixtures, self.width, thickness, self.straight,
+                          (z - pad / 2, z + pad / 2), ENTRY_MAX_TURN)
+
+    def centred(self, T_base_obj: np.ndarray, T_obj_grasp: np.ndarray) -> np.ndarray:
+        """``T_base_obj`` moved along the grasp's closing axis so that the fingers centre in their
+        corridor (:func:`lateral_shift`), by at most what keeps :data:`CORRIDOR_KEEP` between an
+        inner face and the object."""
+        gripper = self.robot.config.gripper
+        thickness, _ = finger_size(self.robot)
+        T_grasp = T_base_obj @ T_obj_grasp
+        z_lo, z_hi = gripper.pad_z_range
+        limit = max(0.0, (self.width - 2 * self.radius) / 2 - CORRIDOR_KEEP)
+        shift = lateral_shift(T_grasp, self.cmap.as_fixtures(), self.width, thickness, gripper.pad_width / 2,
+                              (z_lo - self.straight, z_hi), limit)
+        return geo.transform(t=T_grasp[:3, 1] * shift) @ T_base_obj

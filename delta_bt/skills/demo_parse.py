@@ -40,19 +40,22 @@ from delta_bt.perception.sim_open_vocab import SimOpenVocabSegmenter
 from delta_bt.perception.stereo_net import transparency
 from delta_bt.skills import hand_track
 from delta_bt.skills.demo_track import (
+    fit_table_frame,
     hand_pixels,
+    held_frames,
     held_glass,
     held_throughout,
+    opaque_end,
     refine_by_outline,
     rest_and_held,
     silhouette_score,
-    tracked_score,
+    steady_spin,
     upright_in_hand,
 )
-from delta_bt.skills.hand_fit import fit_hand, fit_recording, hand_rays, onto_rays, start
-from delta_bt.skills.smoothing import smooth, subsample, whittaker_series
-from delta_bt.world.demonstration import Demonstration, HandObservation
-from delta_bt.world.hand import BONES, T_HAND_TOOL, wrist_frame
+from delta_bt.skills.hand_fit import along_bones, fit_frame, recording_keypoints
+from delta_bt.skills.smoothing import smooth, subsample
+from delta_bt.world.demonstration import Demonstration
+from delta_bt.world.hand import T_HAND_TOOL, wrist_frame
 from delta_bt.world.interfaces import StereoFrame
 from delta_bt.world.objects import load_catalogue
 from delta_bt.world.scene import Fixture
@@ -66,13 +69,6 @@ HAND_GROW_PX = 4  # px: the hand's pixels around its fitted bones (keypoint nois
 HELD_MAX_COST = 2.5  # the size-and-colour misfit a held object's cluster may have (a pick's on the table: 1.5)
 #: The table, the support in the table frame (z = 0 its surface), as the segmenter knows fixtures.
 TABLE = Fixture("table", "box", (4.0, 4.0, 0.02), geo.transform(t=(0.0, 0.0, -0.01)), (0.5, 0.5, 0.5, 1.0), True)
-
-
-def _along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
-    """Points along the hand's bones."""
-    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
-    A, B = keypoints[BONES[:, 0]], keypoints[BONES[:, 1]]
-    return np.vstack([keypoints, (A + s * (B - A)).reshape(-1, 3)])
 
 
 #: Each skill's reference frame. Its trajectory ends where the skill does: a pick at the grasp (its
@@ -112,29 +108,6 @@ class ParsedDemo:
     parameters: dict = field(default_factory=dict)
 
 
-def fit_table_frame(points_cam: np.ndarray, rng: np.random.Generator, iterations: int = 200) -> np.ndarray:
-    """``T_table_camera`` from the dominant plane of camera-frame points (RANSAC), z up towards the camera."""
-    best, best_count = None, -1
-    for _ in range(iterations):
-        a, b, c = points_cam[rng.choice(len(points_cam), 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        if np.linalg.norm(n) < 1e-9:
-            continue
-        n /= np.linalg.norm(n)
-        count = int(np.sum(np.abs((points_cam - a) @ n) < 0.005))
-        if count > best_count:
-            best, best_count = (n, a), count
-    n, a = best
-    if n @ (-a) < 0:  # the camera (origin) is above the table
-        n = -n
-    x = np.cross([0.0, 1.0, 0.0], n)
-    x /= np.linalg.norm(x)
-    R_cam_table = np.column_stack([x, np.cross(n, x), n])
-    origin = -(a @ n) * n * 0 + a - (a @ n) * n * 0  # a point on the plane
-    T_cam_table = geo.transform(R_cam_table, origin)
-    return geo.invert(T_cam_table)
-
-
 def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
                         progress: Callable[[int, int], None] | None = None) -> ParsedDemo:
     """Parse the demonstration folder ``directory``."""
@@ -166,13 +139,13 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
         cloud = cloud[cloud[:, 2] > SUPPORT_TOLERANCE]  # the table is not the object
         # a held glass's pixels are not the hand's (the network tells them apart: the hand is opaque)
         glass = transparency(frame_cam) > GLASS_PROBABILITY if model.transparent else None
-        hands.append(_fit_frame(demo.hands[i], depth, K, scales, glass))
+        hands.append(fit_frame(demo.hands[i], depth, K, scales, glass))
         keypoints = None
         if hands[-1] is not None:  # nor is the hand holding it
             hand, _, (s, t) = hands[-1]
             scales.append(s)
             keypoints = geo.apply(T_table_cam, s * hand.xyz + t)
-            cloud = cloud[cKDTree(_along_bones(keypoints)).query(cloud)[0] > HAND_CLEARANCE]
+            cloud = cloud[cKDTree(along_bones(keypoints)).query(cloud)[0] > HAND_CLEARANCE]
         if model.transparent:
             # Glass is followed by its outline, not its depth (see delta_bt.skills.demo_track).
             hidden = (hand_pixels(s * hand.xyz + t, K, depth.shape, HAND_GROW_PX) if keypoints is not None
@@ -204,7 +177,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     if hands[0] is None:
         raise PerceptionError(f"{directory}: frame 0: fewer than 6 of the hand's keypoints have depth from the "
                               f"'{depth_name}' estimator; try another (raw, sgbm, completion)")
-    keypoints = _hand_keypoints(hands, K, T_table_cam)
+    keypoints = recording_keypoints(hands, K, T_table_cam)
     hand_frames = np.array([wrist_frame(k) for k in keypoints])
     if model.transparent:
         (object_poses, tracked_poses), end = _follow_glass(directory, meta, model, views, hand_frames, pose,
@@ -212,7 +185,7 @@ def parse_demonstration(directory, config: ParseConfig = ParseConfig(),
     else:
         object_poses = np.array(object_poses)
         tracked_poses = [None if i in lost else T for i, T in enumerate(object_poses)]
-        end = _opaque_end(meta.skill, object_poses, hand_frames, tracked_poses)
+        end = opaque_end(meta.skill, object_poses, hand_frames, tracked_poses)
     # The detector's keypoints are noisy frame to frame. While the hand holds the object, the two
     # move as one: the hand's pose is also the tracked object's composed with the mean grasp (a
     # symmetric object's spin about its axis, which tracking cannot see, taken from the hand).
@@ -260,7 +233,7 @@ def _first_estimate(meta, model, frame: StereoFrame, depth: np.ndarray, pose: Me
     points = depth_to_points(depth, K, T_table_cam, mask)
     points = points[points[:, 2] > SUPPORT_TOLERANCE]
     if keypoints is not None:
-        points = points[cKDTree(_along_bones(keypoints)).query(points)[0] > HAND_CLEARANCE]
+        points = points[cKDTree(along_bones(keypoints)).query(points)[0] > HAND_CLEARANCE]
     support = 0.0 if meta.skill == "pick" else None
     return pose.estimate(model, points, T_table_cam, support_z=support, depth=depth, K=K)
 
@@ -307,68 +280,6 @@ def _outlined(poses: np.ndarray, held: np.ndarray, scores: list, T_table_cam: np
     for t in np.flatnonzero(held):
         out[t] = refined[t] = refine_by_outline(poses[t], scores[t], T_table_cam, model.height / 2)
     return out, refined
-
-
-def _opaque_end(skill: str, object_poses: np.ndarray, hand_frames: np.ndarray, tracked: list) -> int:
-    """An opaque object's end frame (see :data:`REFERENCES`): where the tracked poses best fit the
-    object at rest (the mean of its first three poses in a pick, its last three in a place), then
-    moving with the hand (:func:`delta_bt.skills.demo_track.rest_and_held`); a pour's last frame."""
-    if skill == "pour":
-        return len(object_poses) - 1
-    T_rest = geo.mean_pose(object_poses[:3] if skill == "pick" else object_poses[-3:])
-    end, _ = rest_and_held(skill, T_rest, hand_frames, [tracked_score(T) for T in tracked])
-    return end
-
-
-def _fit_frame(hand: HandObservation | None, depth: np.ndarray, K: np.ndarray, scales: list[float],
-               exclude: np.ndarray | None = None) -> tuple | None:
-    """``(hand, observed, (s, t))``: the frame's detected hand, its pixels (but for the ``exclude``
-    ones) and its fit (its scale held near the median of the earlier frames' ``scales``); None
-    without a hand."""
-    first = start(hand, depth, K) if hand is not None else None
-    if first is None:
-        return None
-    observed = hand_rays(hand, depth, K, exclude)
-    prior = float(np.median(scales)) if scales else None
-    return hand, observed, fit_hand(hand, observed, K, prior if prior is not None else first[0], first[1], prior)
-
-
-def _hand_keypoints(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndarray:
-    """The metric keypoints (N, 21, 3; table frame) of the per-frame hand fits ``(hand, observed,
-    (s, t))`` fitted again with one scale for the recording, then combined with the detected pixels
-    (:func:`delta_bt.skills.hand_fit.onto_rays`); a frame without a hand holds the previous one's."""
-    found = [(hand, observed, t) for hand, observed, (_, t) in filter(None, hands)]
-    scale, ts = fit_recording(found, K, float(np.median([fit[0] for _, _, fit in filter(None, hands)])))
-    fitted = iter(ts)
-    keypoints = []
-    for entry in hands:
-        if entry is None:
-            keypoints.append(keypoints[-1])
-            continue
-        keypoints.append(geo.apply(T_table_cam, onto_rays(scale * entry[0].xyz + next(fitted), entry[0].uv, K)))
-    return np.array(keypoints)
-
-
-def steady_spin(object_poses: np.ndarray, tool_frames: np.ndarray, weight: float) -> np.ndarray:
-    """A held symmetric object's poses (N, 4, 4) with a spin about its own axis that tracking
-    cannot see chosen to move with the object: each frame's rotation is the previous one's turned
-    by the smallest rotation between their axes, then spun so that its x axis follows the hand's
-    approach axis (the tool frames' z), smoothed over the frames (a Whittaker smoother of
-    ``weight``: the hand's per-frame rotation is noisy, the object's spin is not)."""
-    out = np.array(object_poses, dtype=float)
-    for i in range(1, len(out)):
-        out[i, :3, :3] = geo.rotation_between(out[i - 1, :3, 2], object_poses[i, :3, 2]) @ out[i - 1, :3, :3]
-    approach = np.einsum("nji,nj->ni", out[:, :3, :3], tool_frames[:, :3, 2])  # in each object frame
-    spin = whittaker_series(np.unwrap(np.arctan2(approach[:, 1], approach[:, 0])), weight)
-    out[:, :3, :3] = np.array([R @ geo.rot_z(angle) for R, angle in zip(out[:, :3, :3], spin)])
-    return out
-
-
-def held_frames(skill: str, end: int, frames: int) -> np.ndarray:
-    """Which of the ``frames`` the hand holds the object in (a mask): a pick's from the grasp on, a
-    place's up to the release, all of a pour's (``end``: the end frame, see :data:`REFERENCES`)."""
-    index = np.arange(frames)
-    return {"pick": index >= end, "place": index <= end, "pour": index >= 0}[skill]
 
 
 def _locate(model, frame: StereoFrame, depth: np.ndarray, pose: MeshPoseEstimator, T_table_cam: np.ndarray,

@@ -31,6 +31,7 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.perception.pose import silhouette
+from delta_bt.skills.smoothing import whittaker_series
 from delta_bt.world.hand import BONES, FINGER_RADIUS
 
 #: How far (m) a pose may lie from the tracked one before an opaque object's score stops falling.
@@ -191,3 +192,61 @@ def refine_by_outline(T_table_object: np.ndarray, score: Callable[[np.ndarray], 
                 if value_score > best_score:
                     best, best_score = candidate, value_score
     return best
+
+
+def fit_table_frame(points_cam: np.ndarray, rng: np.random.Generator, iterations: int = 200) -> np.ndarray:
+    """``T_table_camera`` from the dominant plane of camera-frame points (RANSAC), z up towards the camera."""
+    best, best_count = None, -1
+    for _ in range(iterations):
+        a, b, c = points_cam[rng.choice(len(points_cam), 3, replace=False)]
+        n = np.cross(b - a, c - a)
+        if np.linalg.norm(n) < 1e-9:
+            continue
+        n /= np.linalg.norm(n)
+        count = int(np.sum(np.abs((points_cam - a) @ n) < 0.005))
+        if count > best_count:
+            best, best_count = (n, a), count
+    n, a = best
+    if n @ (-a) < 0:  # the camera (origin) is above the table
+        n = -n
+    x = np.cross([0.0, 1.0, 0.0], n)
+    x /= np.linalg.norm(x)
+    R_cam_table = np.column_stack([x, np.cross(n, x), n])
+    origin = -(a @ n) * n * 0 + a - (a @ n) * n * 0  # a point on the plane
+    T_cam_table = geo.transform(R_cam_table, origin)
+    return geo.invert(T_cam_table)
+
+
+def steady_spin(object_poses: np.ndarray, tool_frames: np.ndarray, weight: float) -> np.ndarray:
+    """A held symmetric object's poses (N, 4, 4) with a spin about its own axis that tracking
+    cannot see chosen to move with the object: each frame's rotation is the previous one's turned
+    by the smallest rotation between their axes, then spun so that its x axis follows the hand's
+    approach axis (the tool frames' z), smoothed over the frames (a Whittaker smoother of
+    ``weight``: the hand's per-frame rotation is noisy, the object's spin is not)."""
+    out = np.array(object_poses, dtype=float)
+    for i in range(1, len(out)):
+        out[i, :3, :3] = geo.rotation_between(out[i - 1, :3, 2], object_poses[i, :3, 2]) @ out[i - 1, :3, :3]
+    approach = np.einsum("nji,nj->ni", out[:, :3, :3], tool_frames[:, :3, 2])  # in each object frame
+    spin = whittaker_series(np.unwrap(np.arctan2(approach[:, 1], approach[:, 0])), weight)
+    out[:, :3, :3] = np.array([R @ geo.rot_z(angle) for R, angle in zip(out[:, :3, :3], spin)])
+    return out
+
+
+def held_frames(skill: str, end: int, frames: int) -> np.ndarray:
+    """Which of the ``frames`` the hand holds the object in (a mask): a pick's from the grasp on, a
+    place's up to the release, all of a pour's (``end``: the end frame, see
+    :data:`delta_bt.skills.demo_parse.REFERENCES`)."""
+    index = np.arange(frames)
+    return {"pick": index >= end, "place": index <= end, "pour": index >= 0}[skill]
+
+
+def opaque_end(skill: str, object_poses: np.ndarray, hand_frames: np.ndarray, tracked: list) -> int:
+    """An opaque object's end frame (see
+    :data:`delta_bt.skills.demo_parse.REFERENCES`): where the tracked poses best fit the
+    object at rest (the mean of its first three poses in a pick, its last three in a place), then
+    moving with the hand (:func:`delta_bt.skills.demo_track.rest_and_held`); a pour's last frame."""
+    if skill == "pour":
+        return len(object_poses) - 1
+    T_rest = geo.mean_pose(object_poses[:3] if skill == "pick" else object_poses[-3:])
+    end, _ = rest_and_held(skill, T_rest, hand_frames, [tracked_score(T) for T in tracked])
+    return end

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from delta_bt import geometry as geo
 from delta_bt.world.demonstration import HandObservation
 from delta_bt.world.hand import BONES, FINGER_RADIUS
 
@@ -203,3 +204,39 @@ def onto_rays(points_cam: np.ndarray, uv: np.ndarray, K: np.ndarray, point_sigma
     across = (pixel_sigma * z / K[0, 0]) ** 2
     weight = point_sigma**2 / (point_sigma**2 + across)  # of the pixel's estimate
     return p + weight[:, None] * (on_ray - p)
+
+
+def along_bones(keypoints: np.ndarray, samples: int = 4) -> np.ndarray:
+    """The keypoints (21, 3) and ``samples`` points evenly along each of the hand's bones between them."""
+    s = np.linspace(0.0, 1.0, samples + 2)[1:-1, None, None]
+    A, B = keypoints[BONES[:, 0]], keypoints[BONES[:, 1]]
+    return np.vstack([keypoints, (A + s * (B - A)).reshape(-1, 3)])
+
+
+def fit_frame(hand: HandObservation | None, depth: np.ndarray, K: np.ndarray, scales: list[float],
+               exclude: np.ndarray | None = None) -> tuple | None:
+    """``(hand, observed, (s, t))``: the frame's detected hand, its pixels (but for the ``exclude``
+    ones) and its fit (its scale held near the median of the earlier frames' ``scales``); None
+    without a hand."""
+    first = start(hand, depth, K) if hand is not None else None
+    if first is None:
+        return None
+    observed = hand_rays(hand, depth, K, exclude)
+    prior = float(np.median(scales)) if scales else None
+    return hand, observed, fit_hand(hand, observed, K, prior if prior is not None else first[0], first[1], prior)
+
+
+def recording_keypoints(hands: list, K: np.ndarray, T_table_cam: np.ndarray) -> np.ndarray:
+    """The metric keypoints (N, 21, 3; table frame) of the per-frame hand fits ``(hand, observed,
+    (s, t))`` fitted again with one scale for the recording, then combined with the detected pixels
+    (:func:`onto_rays`); a frame without a hand holds the previous one's."""
+    found = [(hand, observed, t) for hand, observed, (_, t) in filter(None, hands)]
+    scale, ts = fit_recording(found, K, float(np.median([fit[0] for _, _, fit in filter(None, hands)])))
+    fitted = iter(ts)
+    keypoints = []
+    for entry in hands:
+        if entry is None:
+            keypoints.append(keypoints[-1])
+            continue
+        keypoints.append(geo.apply(T_table_cam, onto_rays(scale * entry[0].xyz + next(fitted), entry[0].uv, K)))
+    return np.array(keypoints)

@@ -42,3 +42,13 @@ def echo_instruction_trial(spec: TrialSpec) -> TrialRecord:
                        "" if success else "motion", "" if success else "plan / (pick x l)",
                        "" if success else "scripted", spec.planner, 1, 0, 2, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5,
                        spec.instruction or "")
+
+
+def juice_fails_trial(spec: TrialSpec) -> TrialRecord:
+    """Fails when the instruction names the juice bottle (a motion failure, a long reason), else succeeds."""
+    success = "juice" not in (spec.instruction or "")
+    reason = "" if success else "13 tries failed: " + "finger_right_link hits shelf/divider_1 " * 8
+    return TrialRecord(spec.task, spec.method, spec.ablation, spec.trial, spec.seed, success,
+                       "" if success else "motion", "" if success else "plan / (pick juice_bottle l)",
+                       reason, spec.planner, 1, 0, 2, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5 + spec.seed % 3,
+                       spec.instruction or "")

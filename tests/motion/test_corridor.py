@@ -76,3 +76,20 @@ def test_what_is_not_a_wall_beside_the_entry_turns_nothing():
         assert entry_turn(grasp, fixtures, **TURN_ARGS) == 0.0
     down = geo.transform(np.column_stack([[1, 0, 0], [0, -1, 0], [0, 0, -1]]), (0.695, 0.12, 0.2))
     assert entry_turn(down, [divider(0.18, "left")], **TURN_ARGS) == 0.0  # from above: no entry to turn
+
+
+def test_a_grasp_corridor_turns_the_entry_along_the_dividers_and_centres_the_fingers(robot):
+    from delta_bt.motion.corridor import GraspCorridor
+    from delta_bt.world.collision_map import CollisionMap
+
+    grasp = side_grasp((0.695, 0.12))
+    walls = (divider(0.12 + 0.06, "left"), divider(0.12 - 0.06, "right"))
+    corridor = GraspCorridor(robot, CollisionMap((), walls), width=0.08, radius=0.03)
+    assert np.isclose(np.degrees(corridor.entry_turn(grasp)), -9.796, atol=1e-3)  # as entry_turn above
+    # A grasp along +x at y = 0.122, closing along y: the dividers' inner faces at 0.1725 and
+    # 0.0675 leave a corridor whose middle is 2 mm to -y of it. The object (grasp at its axis, tool
+    # frame = object frame) moves there, within (80 - 60) / 2 - 2 = 8 mm.
+    T_base_obj = geo.transform(np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]), (0.72, 0.122, 0.1))
+    centred = corridor.centred(T_base_obj, np.eye(4))
+    np.testing.assert_allclose(centred[:3, 3] - T_base_obj[:3, 3], [0.0, -0.002, 0.0], atol=1e-9)
+    np.testing.assert_allclose(centred[:3, :3], T_base_obj[:3, :3])

@@ -14,7 +14,9 @@ from delta_bt.motion.timing import DEFAULT_ACCELERATION, simplify_path, time_par
 from delta_bt.motion.validate import validate
 from delta_bt.sim.cloud import object_cloud
 from delta_bt.sim.simulator import KinematicSimulator
+from delta_bt.skills import shaping
 from delta_bt.skills.retarget import retarget
+from delta_bt.skills.shaping import PerturbationSchedule
 from delta_bt.types import JointTrajectory
 from delta_bt.world.collision_map import Box, CollisionMap, build_map
 from delta_bt.world.scene import load_scene
@@ -172,19 +174,20 @@ def test_perturbation_retry_succeeds_where_the_estimated_pose_is_infeasible(robo
     point = centre + [0.0, 0.0, h]
     view = look_at(point + [-0.2, 0.0, 0.2], point)
     q_view = ik.solve(view, robot.named("home"))
-    planner = LastInchPlanner(robot, cmap, width, target=target.model)
-    plan = planner.plan(q_view, target.T_world_object, side_pick_demo(h))
+    planner = LastInchPlanner(robot, cmap, width, target=(target.model, target.T_world_object))
+
+    def shaped(schedule):
+        return shaping.aligned(target.T_world_object, side_pick_demo(h), robot.tool_pose(q_view), schedule,
+                               symmetric=target.model.rotationally_symmetric)
+
+    plan = planner.plan(q_view, shaped(PerturbationSchedule()))
     assert plan.ok
     assert plan.attempts[0].offset == (0.0, 0.0, 0.0, 0.0) and plan.attempts[0].stage != "ok"
     assert all(a.reason for a in plan.attempts[:-1]) and plan.attempts[-1].stage == "ok"
     assert plan.attempts[-1].offset != (0.0, 0.0, 0.0, 0.0)
     assert plan.tracking.position_errors[-1] <= 0.001
     # Unperturbed only: it fails, with the reason of the single attempt.
-    from delta_bt.motion.last_inch import PerturbationSchedule
-
-    strict = LastInchPlanner(robot, cmap, width, target=target.model,
-                             schedule=PerturbationSchedule(translations=(), rotations=()))
-    failed = strict.plan(q_view, target.T_world_object, side_pick_demo(h))
+    failed = planner.plan(q_view, shaped(PerturbationSchedule(translations=(), rotations=())))
     assert not failed.ok and len(failed.attempts) == 1 and failed.reason
 
 

@@ -10,7 +10,8 @@ from delta_bt.errors import ConfigError
 from delta_bt.eval.bench_demo import errors
 from delta_bt.perception.depth import PerceptionError
 from delta_bt.sim.demo_recorder import record
-from delta_bt.skills.demo_parse import ParseConfig, parse_demonstration, steady_spin
+from delta_bt.skills.demo_parse import ParseConfig, parse_demonstration
+from delta_bt.skills.demo_track import steady_spin
 from delta_bt.skills.smoothing import smooth, smooth_series, subsample, whittaker_series
 from delta_bt.skills.trajectory_db import DEFAULT_DB, TrajectoryDB, build
 from delta_bt.world.demonstration import Demonstration
@@ -215,7 +216,7 @@ def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
 def test_mesh_database_add_canonicalises_and_lists(tmp_path, monkeypatch, capsys):
     import trimesh
 
-    from delta_bt.skills import mesh_db
+    from delta_bt.skills import mesh_index as mesh_db
 
     # A 40 x 20 x 120 mm box in millimetres, lying along y, off-centre.
     box = trimesh.creation.box((40.0, 120.0, 20.0))

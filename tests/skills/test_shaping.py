@@ -175,3 +175,51 @@ def test_the_hand_lets_go_as_wide_as_the_room_around_allows():
     # nothing free: the narrowest, for the retreat's own check to judge
     assert release_width(0.06, 0.106, free_below(0.0), (0.02, 0.03)) == 0.08
 
+
+
+def test_a_place_is_tried_as_demonstrated_about_its_spot_perturbed_then_from_other_sides():
+    from delta_bt.skills.shaping import PerturbationSchedule, as_demonstrated
+
+    # The spot 0.5 m out, its frame turned a quarter turn: its x is the base's y. The tool 10 cm
+    # above the spot, then at it.
+    T_base_spot = geo.transform(geo.rot_z(np.pi / 2), (0.5, 0.0, 0.2))
+    T_spot_tool = np.stack([geo.transform(t=(0.0, 0.0, 0.1)), geo.transform(t=(0.02, 0.0, 0.0))])
+    schedule = PerturbationSchedule(translations=(0.01,), rotations=(np.radians(3.0),))
+    out = list(as_demonstrated(T_base_spot, T_spot_tool, schedule, turns=(np.pi,)))
+    assert len(out) == 1 + 6 + 2 + 1
+    np.testing.assert_allclose(out[0].waypoints[:, :3, 3], [[0.5, 0.0, 0.3], [0.5, 0.02, 0.2]], atol=1e-12)
+    assert out[1].offset == (0.01, 0.0, 0.0, 0.0)  # 10 mm along the spot's x: the base's +y
+    np.testing.assert_allclose(out[1].waypoints[1, :3, 3], [0.5, 0.03, 0.2], atol=1e-12)
+    assert out[-1].offset == (0.0, 0.0, 0.0, np.pi)  # the other side: the tool's 20 mm now to -y
+    np.testing.assert_allclose(out[-1].waypoints[1, :3, 3], [0.5, -0.02, 0.2], atol=1e-12)
+
+
+def test_a_pour_faces_the_base_beside_the_container():
+    from delta_bt.skills.shaping import PerturbationSchedule, pour
+
+    # Over the container's rim, the final tool axis along the container frame's -y: facing the
+    # base turns the container so that it points along the ray from the base, here the base's +x.
+    R_tool = np.column_stack([[1, 0, 0], [0, 0, 1], [0, -1, 0]])
+    T_ref_tool = np.stack([geo.transform(R_tool, (0.0, 0.08, 0.15))])
+    T_base_container = geo.transform(geo.rot_z(np.radians(50.0)), (0.6, 0.0, 0.1))
+    first, *rest = pour(T_base_container, T_ref_tool, PerturbationSchedule(translations=(), rotations=()),
+                        turns=(np.pi / 2,))
+    np.testing.assert_allclose(first.waypoints[-1, :3, 2], [1.0, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(first.waypoints[-1, :3, 3], [0.6 - 0.08, 0.0, 0.25], atol=1e-12)
+    assert [c.offset for c in rest] == [(0.0, 0.0, 0.0, np.pi / 2)]
+    np.testing.assert_allclose(rest[0].waypoints[-1, :3, 2], [0.0, 1.0, 0.0], atol=1e-12)
+
+
+def test_the_papers_alignment_is_tried_at_each_perturbation():
+    from delta_bt.skills.retarget import retarget
+    from delta_bt.skills.shaping import PerturbationSchedule, aligned
+
+    demo = demo_trajectory()
+    T_base_obj = geo.transform(t=(0.6, 0.1, 0.0))
+    current = geo.transform(t=(0.2, 0.4, 0.3))
+    schedule = PerturbationSchedule(translations=(0.005,), rotations=())
+    out = list(aligned(T_base_obj, demo, current, schedule))
+    assert [c.offset for c in out] == schedule.offsets()
+    np.testing.assert_allclose(out[0].waypoints, retarget(T_base_obj, demo, current))
+    moved = geo.transform(t=(0.0, 0.0, -0.005)) @ T_base_obj  # the last offset: 5 mm down
+    np.testing.assert_allclose(out[-1].waypoints, retarget(moved, demo, current))

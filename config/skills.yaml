@@ -48,6 +48,9 @@ place:
   min_room: 0.01
   # m, kept between the object's top and the board above it (twice the tracking's loose tolerance).
   board_keep: 0.01
+  # m, a board over the spot counts when it overhangs the object's footprint grown by this (the
+  # fingers beside the object, and its pose in the hand a centimetre off at most).
+  board_reach: 0.02
   # m, the horizontal entry before a place lowered under a board, and the spacing of its poses.
   entry: 0.10
   entry_step: 0.01
@@ -55,6 +58,9 @@ place:
   # stand on the object's sides, not between it and them, so this covers the pose errors (a few
   # mm) of the three estimates.
   between_keep: 0.01
+  # m, kept between a placed object's footprint and the one it is set in front of: the two pose
+  # estimates' errors (a few mm each) and the fingers, which close across the row, not along it.
+  front_keep: 0.015
   # m and deg: looking again after a place, the object must be seen within this distance of where
   # it was left and this tilt from upright. 3 cm is about ten times the median pose error and less
   # than any object's radius; 10 degrees is above the pose estimate's tilt error and below the 15

@@ -41,9 +41,11 @@ class PlacePolicy:
     release_height: float
     min_room: float
     board_keep: float
+    board_reach: float
     entry: float
     entry_step: float
     between_keep: float
+    front_keep: float
     tolerance: float
     tolerance_deg: float
 

@@ -1,8 +1,11 @@
 """The skills with an object in the gripper: place, place back, place in front, place between, pour.
 
 A mixin of :class:`delta_bt.bt.robot_skills.RobotSkills` (its map, held object, motion runner and
-perturbation schedule): the demonstration's object trajectory, retargeted to the target pose with
-the robot's actual grasp, then released (a place) or not (a pour).
+perturbation schedule). Each place chooses where the object is to stand (the spot rules of
+:mod:`delta_bt.skills.placing`), then sets it down there (:meth:`CarrySkills._set_down`: the place
+policy of :mod:`delta_bt.skills.placing`, released, looked at again); a pour follows the pour
+policy of :mod:`delta_bt.skills.pouring` and keeps the container. Both plan the shaped candidates
+(:mod:`delta_bt.skills.shaping`) with the last-inch planner and run them (:meth:`CarrySkills._carry`).
 """
 
 from __future__ import annotations
@@ -15,21 +18,19 @@ from delta_bt.motion.global_planner import GlobalPlannerConfig
 from delta_bt.motion.last_inch import LastInchPlanner
 from delta_bt.motion.tracking import TrackingConfig
 from delta_bt.skill_config import POLICIES
-from delta_bt.skills import placing, shaping
-from delta_bt.skills.retarget import hand_yaw, transfer_pour, upright_over_spout
+from delta_bt.skills import placing, pouring, shaping
 from delta_bt.world.objects import ObjectModel, load_catalogue
 
-#: Each number with its unit and reason in ``config/skills.yaml``: the release height above the
-#: support (m), the least room under a board to lower into (m), the retreats after a release
+#: Each number with its unit and reason in ``config/skills.yaml``: the retreats after a release
 #: ((back along the tool axis, up) in m, in turn), where and how upright a placed object must be
-#: seen again (m, deg), how far a held object keeps from everything in transit (m), and the global
-#: planner's time for a place or pour (s, more on each retry).
-RELEASE_HEIGHT = POLICIES.place.release_height
-MIN_ROOM = POLICIES.place.min_room
+#: seen again (m, deg), how far a held object keeps from everything in transit (m), the global
+#: planner's time for a place or pour (s, more on each retry), and what a place in front keeps
+#: between the two objects (m).
 RELEASE_RETREATS = POLICIES.retreat.release
 PLACE_TOLERANCE = (POLICIES.place.tolerance, POLICIES.place.tolerance_deg)
 TRANSIT_MARGIN = POLICIES.carry.transit_margin
 PLANNING_S = POLICIES.carry.planning_s
+FRONT_KEEP = POLICIES.place.front_keep
 #: A pour follows its whole path closely: the spout, 10 cm from the tool, must stay over an opening
 #: of a few centimetres (3 mm and 1 degree at every waypoint keep it within about 5 mm).
 POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radians(1.0), every_waypoint=True,
@@ -39,83 +40,64 @@ POUR_TRACKING = TrackingConfig(loose_position=0.003, loose_orientation=np.radian
 class CarrySkills:
     """Place and pour (see the module docstring); mixed into ``RobotSkills``."""
 
-    def _object_motion(self, skill: str, T_base_ref: np.ndarray, attempt: int, release: bool, what: str,
-                       location: str, reference: ObjectModel | None = None, reference_name: str | None = None):
-        """Move the held object along a demonstration's object trajectory in the frame ``T_base_ref``
-        (a place's target pose, or the pose of the ``reference`` object named ``reference_name``),
-        at ``location``; a placed object is then looked for again to see that it stands there."""
-        held = self.memory.held
-        if held is None:  # a replan from a believed state in which it still holds it
-            return False, f"{what}: the gripper holds nothing (it let the object go already)"
-        T_tool_obj = self.memory.T_tool_held
-        T_obj_tool = geo.invert(T_tool_obj)
-        entry = self.db.get(skill)
-        demo = entry.T_ref_obj.copy()
-        obj = self.models[held]
-        T_target = T_base_ref.copy()  # for a place, where the object will stand
-        if skill == "place":  # released a little above its support
-            T_base_ref = geo.transform(t=[0.0, 0.0, RELEASE_HEIGHT]) @ T_base_ref
-        if obj.rotationally_symmetric:
-            # Its yaw about its own axis is free, and the parsed one arbitrary: in the demonstration
-            # and in our grasp alike, let the object frame's x axis be the gripper's approach axis,
-            # so that the object turns with the wrist as it turned with the hand.
-            demo = hand_yaw(demo, entry.T_ref_ee)
-            z = T_obj_tool[:3, 2]
-            turn = np.arctan2(z[1], z[0])
-            T_obj_tool = geo.transform(geo.rot_z(-turn)) @ T_obj_tool
-            if skill == "place":  # the target is the held object's own pose: same frame change
-                T_base_ref = T_base_ref @ geo.transform(geo.rot_z(turn))
-        if skill == "place":
-            # The demonstrated final pose (a little off the reference after parsing) lands exactly
-            # on the target: a placed object ends where it was asked to stand.
-            T_base_ref = T_base_ref @ geo.invert(demo[-1])
-        if skill == "pour" and reference is not None:
-            # Heights do not transfer: keep the demonstrated spout-over-rim geometry for this pair.
-            catalogue = load_catalogue()
-            demo_ref = catalogue.get(entry.parameters.get("reference_object", ""), reference)
-            demo_obj = catalogue.get(entry.object, obj)
-            demo = transfer_pour(demo, demo_obj.height, demo_obj.rim_inner_radius, demo_ref.height,
-                                 obj.height, obj.rim_inner_radius, reference.height)
-            demo = upright_over_spout(demo, obj.rim_inner_radius, obj.height)  # before it moves away
-        # tool poses in the reference frame that move the held object as demonstrated
-        T_ref_tool = np.einsum("nij,jk->nik", demo, T_obj_tool)
-        tracking = POUR_TRACKING if skill == "pour" else TrackingConfig()
-        # A reference container is checked as its mesh at its estimated pose, not as 2 cm voxels (a
-        # pour passes its rim by a couple of centimetres).
-        cmap = self._map(without=reference_name)
-        target = None if reference is None else (reference, T_base_ref)
+    def _holding(self, what: str) -> tuple[str | None, str]:
+        """(the held object's name, '') or (None, why not): a replan from a believed state in which
+        the gripper still holds it, after it let it go."""
+        if self.memory.held is None:
+            return None, f"{what}: the gripper holds nothing (it let the object go already)"
+        return self.memory.held, ""
+
+    def _set_down(self, T_spot: np.ndarray, attempt: int, what: str, location: str) -> tuple[bool, str]:
+        """Set the held object down to stand at ``T_spot`` on ``location``, let go, back away, and
+        look again to see that it stands there. The place demonstration is carried over to it
+        (:func:`delta_bt.skills.placing.place_frames`), kept under a board above the spot
+        (:func:`delta_bt.skills.placing.under_board`), and used as demonstrated about the spot,
+        whose yaw was chosen for the arm (:meth:`_surface_pose`), not aligned to come from the
+        camera's side: the view of a place near the robot would start the motion folded against
+        the arm's own base, and from straight above the direction to align with is undefined."""
+        held, why = self._holding(what)
+        if held is None:
+            return False, why
+        entry, obj = self.db.get("place"), self.models[held]
+        T_base_ref, T_ref_tool = placing.place_frames(entry.T_ref_obj, entry.T_ref_ee,
+                                                      geo.invert(self.memory.T_tool_held), T_spot,
+                                                      obj.rotationally_symmetric)
+        W = np.einsum("ij,njk->nik", T_base_ref, T_ref_tool)
+        under, why = placing.under_board(W, T_spot, obj.height, obj.footprint_radius, self.env.fixtures)
+        if under is None:
+            return False, f"{what}: {why.replace('above it', f'above {held!r}')}"
+        if under is not W:  # lowered under a board: perturbed about the spot as before
+            T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), under)
+        turns = shaping.TURNS if obj.rotationally_symmetric else ()  # where its yaw is free, other sides
+        candidates = shaping.as_demonstrated(T_base_ref, T_ref_tool, self._schedule(attempt), turns)
+        ok, why = self._carry(candidates, T_base_ref @ T_ref_tool, attempt, what, TrackingConfig(), None, self._map())
+        if not ok:
+            return False, why
+        q, cmap = self.arm.joint_positions(), self._map(without=held)
+        self.arm.open_gripper(placing.release_width(self.arm.gripper_width(), self.robot.config.gripper.max_width,
+                                                    lambda width: MotionChecker(self.robot, cmap, width).valid(q)))
+        self.memory.held, self.memory.T_tool_held = None, None
+        self.memory.poses[held] = T_spot
+        self.memory.released_at[held] = location
+        self.memory.unseen_since_release.add(held)
+        return self._after_release(held, location, what)
+
+    def _carry(self, candidates, demonstrated: np.ndarray, attempt: int, what: str, tracking: TrackingConfig,
+               target: tuple[ObjectModel, np.ndarray] | None, cmap) -> tuple[bool, str]:
+        """Plan the first of the shaped ``candidates`` the held object can be moved along (the
+        ``demonstrated`` tool poses, N x 4 x 4, for the viewers) and run it: on the way the held
+        container stays within its carry tilt; the last inch tilts it as shaped. ``target``: the
+        reference object's model and pose, checked as its mesh (a pour passes its rim by a couple
+        of centimetres; 2 cm voxels would be too coarse), left out of ``cmap``."""
         planner = LastInchPlanner(self.robot, cmap, self.arm.gripper_width(), held=self._held(),
                                   transit_held=self._held(TRANSIT_MARGIN), target=target, tracking_config=tracking,
                                   carry_tilt=self._carry_tilt(), cancel=self.cancel,
                                   global_config=GlobalPlannerConfig(time_budget_s=PLANNING_S * (attempt + 1)))
-        if skill == "place":
-            # Set down as demonstrated about the target, whose yaw was chosen for the arm
-            # (:meth:`_surface_pose`), not aligned to come from the camera's side (``align``): the
-            # view of a place near the robot would start the motion folded against the arm's own
-            # base, and from straight above, the direction to align with is undefined (the grasp's
-            # few millimetres off the object's axis would spin it). Under a shelf board, slide in.
-            W = np.einsum("ij,njk->nik", T_base_ref, T_ref_tool)
-            room = placing.headroom(T_target[:2, 3], T_target[2, 3], obj.height, obj.footprint_radius + 0.02,
-                                    self.env.fixtures) - placing.KEEP
-            if room < float(W[:, 2, 3].max() - W[-1, 2, 3]):
-                if room < MIN_ROOM:
-                    return False, f"{what}: no room above '{held}' there ({max(room, 0.0) * 1000:.0f} mm)"
-                entry = placing.entry_length(W, T_target[:2, 3], T_target[2, 3], obj.height, obj.footprint_radius,
-                                             self.env.fixtures)
-                W = placing.enter_under(W, room, entry)
-                T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), W)  # perturbed about the target
-        schedule = self._schedule(attempt)
-        if skill == "pour":  # from the base's side of a round container, or from another side of it
-            candidates = shaping.pour(T_base_ref, T_ref_tool, schedule)
-        else:  # as demonstrated about the spot; from other sides where the held object's yaw is free
-            candidates = shaping.as_demonstrated(T_base_ref, T_ref_tool, schedule,
-                                                 shaping.TURNS if obj.rotationally_symmetric else ())
         plan = planner.plan(self.arm.joint_positions(), candidates)
-        self.last_waypoints = (T_base_ref @ T_ref_tool, plan.waypoints)
+        self.last_waypoints = (demonstrated, plan.waypoints)
         self._note_contact(plan.collisions)
         if not plan.ok:
             return False, f"{what}: {plan.reason}"
-        # on the way the held container stays within its carry tilt; the last inch tilts it as demonstrated
         checkers = (MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target,
                                   carry_tilt=self._carry_tilt()),
                     MotionChecker(self.robot, cmap, self.arm.gripper_width(), self._held(), target=target))
@@ -123,16 +105,7 @@ class CarrySkills:
             ok, why = self._run(trajectory, checker, f"{what}: {part}")
             if not ok:
                 return False, why
-        if not release:  # a pour: the container's liquid cannot be seen through its glass here
-            return True, ""
-        q, cmap = self.arm.joint_positions(), self._map(without=held)
-        self.arm.open_gripper(placing.release_width(self.arm.gripper_width(), self.robot.config.gripper.max_width,
-                                                    lambda width: MotionChecker(self.robot, cmap, width).valid(q)))
-        self.memory.held, self.memory.T_tool_held = None, None
-        self.memory.poses[held] = T_target
-        self.memory.released_at[held] = location
-        self.memory.unseen_since_release.add(held)
-        return self._after_release(held, location, what)
+        return True, ""
 
     def _after_release(self, name: str, location: str, what: str) -> tuple[bool, str]:
         """Back away from ``name``, just released, and see that it stands where it was left (a retry
@@ -207,30 +180,27 @@ class CarrySkills:
         spot = np.array(loc.center)
         if np.isfinite(placing.headroom(spot, loc.surface_z, model.height, model.footprint_radius, self.env.fixtures)):
             spot = placing.back_spot(loc, model.footprint_radius)  # under a board: a shelf, filled from the back
-        return self._object_motion("place", self._surface_pose(spot, location), attempt, True,
-                                   f"place {name} on {location}", location)
+        return self._set_down(self._surface_pose(spot, location), attempt, f"place {name} on {location}", location)
 
     def _placeback(self, action, attempt):
         name = action.args[0]
         if self._released(name):
             return self._after_release(name, action.args[1], f"place {name} back")
-        return self._object_motion("place", self.memory.picked_from[name], attempt, True, f"place {name} back",
-                                   action.args[1])
+        return self._set_down(self.memory.picked_from[name], attempt, f"place {name} back", action.args[1])
 
     def _placeinfront(self, action, attempt):
         name, ref, location = action.args[0], action.args[1], action.args[2]
         if self._released(name):
             return self._after_release(name, location, f"place {name} in front of {ref}")
         T_ref, loc, model = self.memory.poses[ref], self.env.locations[location], self.models[name]
-        gap = self.models[ref].footprint_radius + model.footprint_radius + 0.015
+        gap = self.models[ref].footprint_radius + model.footprint_radius + FRONT_KEEP
         if np.isfinite(placing.headroom(T_ref[:2, 3], loc.surface_z, model.height, model.footprint_radius,
                                         self.env.fixtures)):
             toward = -placing.depth_axis(loc)  # on a shelf: towards its open front
         else:
             toward = -T_ref[:2, 3] / np.linalg.norm(T_ref[:2, 3])  # towards the robot
         xy = T_ref[:2, 3] + toward * gap
-        return self._object_motion("place", self._surface_pose(xy, location), attempt, True,
-                                   f"place {name} in front of {ref}", location)
+        return self._set_down(self._surface_pose(xy, location), attempt, f"place {name} in front of {ref}", location)
 
     def _placebetween(self, action, attempt):
         name, a, b, location = action.args[0], action.args[1], action.args[2], action.args[3]
@@ -249,10 +219,25 @@ class CarrySkills:
         blocking = placing.taken_by(xy, self.models[name].footprint_radius, others)
         if blocking is not None:
             return False, f"{what}: '{blocking}' stands where it would go, between them"
-        return self._object_motion("place", self._surface_pose(xy, location), attempt, True, what, location)
+        return self._set_down(self._surface_pose(xy, location), attempt, what, location)
 
     def _pour(self, action, attempt):
+        """The pour demonstration carried over to this pair (:mod:`delta_bt.skills.pouring`), from
+        the base's side of the container or another side of it; the held container is not let go
+        (its liquid cannot be seen through its glass here)."""
         source, target = action.args[0], action.args[1]
-        return self._object_motion("pour", self.memory.poses[target], attempt, False, f"pour {source} into {target}",
-                                   action.args[2],
-                                   reference=self.models[target], reference_name=target)
+        what = f"pour {source} into {target}"
+        held, why = self._holding(what)
+        if held is None:
+            return False, why
+        entry, obj, container = self.db.get("pour"), self.models[held], self.models[target]
+        catalogue = load_catalogue()  # the demonstration's pair, as the catalogue knows them
+        demo_ref = catalogue.get(entry.parameters.get("reference_object", ""), container)
+        demo_obj = catalogue.get(entry.object, obj)
+        vessels = [pouring.Vessel(m.height, m.rim_inner_radius) for m in (demo_obj, demo_ref, obj, container)]
+        T_ref_tool = pouring.pour_tool_poses(entry.T_ref_obj, entry.T_ref_ee, geo.invert(self.memory.T_tool_held),
+                                             obj.rotationally_symmetric, tuple(vessels[:2]), tuple(vessels[2:]))
+        T_base_ref = self.memory.poses[target]
+        candidates = shaping.pour(T_base_ref, T_ref_tool, self._schedule(attempt))
+        return self._carry(candidates, T_base_ref @ T_ref_tool, attempt, what, POUR_TRACKING, (container, T_base_ref),
+                           self._map(without=target))

@@ -108,10 +108,9 @@ class MakingRoom:
         try:
             ok, why = self._pick(GroundAction("pick", (other, location)), attempt)
             if ok:
-                ok, why = self._object_motion("place", self._surface_pose(spot, where), attempt, True,
-                                              f"set {other} aside", where)
+                ok, why = self._set_down(self._surface_pose(spot, where), attempt, f"set {other} aside", where)
                 if not ok and self.memory.held == other:  # set down again where it stood
-                    self._object_motion("place", before, attempt, True, f"put {other} back", location)
+                    self._set_down(before, attempt, f"put {other} back", location)
         finally:
             self.moving_aside = False
         if where != location and ok:
@@ -143,7 +142,7 @@ class MakingRoom:
                 if ok:
                     ok, why = self._pick(GroundAction("pick", (other, where)), 0)
                 if ok:
-                    ok, why = self._object_motion("place", before, 0, True, f"put {other} back", location)
+                    ok, why = self._set_down(before, 0, f"put {other} back", location)
             finally:
                 self.moving_aside = False
             if not ok:

@@ -11,11 +11,13 @@ For each task scene, the cells are:
 Each cell's instruction is planned by the rules backend, compiled and run on the simulated robot
 (SIMULATION: the kinematic world) in scene variations ``--seed`` to ``--seed + seeds - 1``, one
 whole trial each, judged by the instruction's own goal, in fresh worker processes as ``delta-bt
-eval`` runs its trials. A place or a pour includes the pick before it: a cell's failures name the
-skill that failed. An optional object a variation leaves out is not a trial of that seed; an
-instruction the planner refuses in the scene as written is listed under ``refused`` with the
-reason, not counted. Writes a PNG heat map and returns ``{"cells": [{scene, object, skill,
-location, trials, success_rate, failures}], "overall": rate, ...}``.
+eval`` runs its trials. As in ``delta-bt run --seed``, the objects the plan names are those of the
+scene as written (a named object whose type the variation chooses keeps its name), their poses
+the variation's. A place or a pour includes the pick before it: a cell's failures name the skill
+that failed, and its ``failed_seeds`` the variations to rerun. An instruction the planner refuses
+in the scene as written is listed under ``refused`` with the reason, not counted. Writes a PNG
+heat map and returns ``{"cells": [{scene, object, skill, location, trials, success_rate, failures,
+failed_seeds}], "overall": rate, ...}``.
 """
 
 from __future__ import annotations
@@ -104,12 +106,6 @@ def _refusal(cell: Cell) -> str:
     return ""
 
 
-def _present(task: str, seed: int) -> set[str]:
-    from delta_bt.world.scene import load_scene
-
-    return set(load_scene(TASKS[task], seed).objects)
-
-
 def summarise_failures(records) -> dict[str, int]:
     """Failed trials counted by "category at node: reason" (the reason cut at a word), most first."""
     counts = Counter(f"{r.failure_category} at {r.failure_node}: {shorten(r.failure_reason, REASON_CHARS)}"
@@ -138,15 +134,13 @@ def run(seeds: int = 10, seed: int = 5000, scene: str = "all", skill: str = "all
             else:
                 cells.append(cell)
     seeds_used = list(range(seed, seed + seeds))
-    present = {(task, s): _present(task, s) for task in tasks for s in seeds_used}
     specs, owners = [], []
     for index, cell in enumerate(cells):
         for s in seeds_used:
-            if cell.object in present[cell.scene, s]:
-                specs.append(TrialSpec(cell.scene, "ours", NO_ABLATION, len(specs), s, planner="rules",
-                                       planner_seed=planner_seed(cell.scene, s), max_seconds=max_seconds,
-                                       instruction=cell.instruction))
-                owners.append(index)
+            specs.append(TrialSpec(cell.scene, "ours", NO_ABLATION, len(specs), s, planner="rules",
+                                   planner_seed=planner_seed(cell.scene, s), max_seconds=max_seconds,
+                                   instruction=cell.instruction))
+            owners.append(index)
     records: list = [None] * len(specs)
 
     def done(index: int, record) -> None:
@@ -160,6 +154,7 @@ def run(seeds: int = 10, seed: int = 5000, scene: str = "all", skill: str = "all
                      "instruction": cell.instruction, "trials": len(mine),
                      "success_rate": round(sum(r.success for r in mine) / len(mine), 4) if mine else None,
                      "failures": summarise_failures(mine),
+                     "failed_seeds": [r.seed for r in mine if not r.success],
                      "seconds_median": _median([r.total_s for r in mine])})
     trials = sum(row["trials"] for row in rows)
     successes = sum(r.success for r in records)
@@ -215,6 +210,8 @@ def report(result: dict) -> str:
         rate = "no trial" if c["success_rate"] is None else f"{100 * c['success_rate']:.0f} % of {c['trials']}"
         lines.append(f"  [{c['scene']}] {c['skill']} {c['object']} at {c['location']}: {rate}")
         lines += [f"      {n} x {why}" for why, n in c["failures"].items()]
+        if c["failed_seeds"]:
+            lines.append(f"      failed at seeds {', '.join(map(str, c['failed_seeds']))}")
     lines += [f"  refused: [{r['scene']}] {r['instruction']} ({r['reason']})" for r in result["refused"]]
     overall = "no trial" if result["overall"] is None else f"{100 * result['overall']:.1f} %"
     lowest = "-" if result["lowest_cell"] is None else f"{100 * result['lowest_cell']:.0f} %"

@@ -1,5 +1,5 @@
-"""Carrying a container: how far a held container may tilt on the way, and the tool pose that
-holds it upright.
+"""Carrying what the hand holds: how far a held container may tilt on the way, the tool pose that
+holds it upright, and a demonstration's object poses carried over to the object as held.
 
 A container the robot holds may hold liquid that it cannot see (the glass and the liquid are
 both transparent to its depth, and a pour leaves an unknown rest). Liquid leaves over the rim
@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from delta_bt import geometry as geo
+from delta_bt.skills.retarget import hand_yaw
 from delta_bt.world.objects import ObjectModel
 
 #: The most (rad) a carried container tilts from the vertical between skills. The eye-in-hand
@@ -51,3 +52,25 @@ def upright_tool(T_base_tool: np.ndarray, T_tool_obj: np.ndarray) -> np.ndarray:
     out = T_base_tool.copy()
     out[:3, :3] = R @ T_base_tool[:3, :3]
     return out
+
+
+def held_demonstration(T_ref_obj: np.ndarray, T_ref_ee: np.ndarray, T_obj_tool: np.ndarray,
+                       symmetric: bool) -> tuple[np.ndarray, np.ndarray, float]:
+    """A demonstration's object poses ``T_ref_obj`` (N, 4, 4, the reference frame) for the object the
+    robot holds at ``T_obj_tool`` (the tool in the object frame): ``(T_ref_obj, T_obj_tool, turn)``.
+
+    A ``symmetric`` object's yaw about its own axis is free, and the parsed one arbitrary: in the
+    demonstration and in the robot's grasp alike, the object frame's x axis becomes the gripper's
+    approach axis (:func:`delta_bt.skills.retarget.hand_yaw` with the demonstrated hand poses
+    ``T_ref_ee``; the grasp turned by ``-turn`` rad about the object's axis), so that the object turns
+    with the wrist as it turned with the hand. Otherwise all are returned as they are, ``turn`` 0."""
+    if not symmetric:
+        return np.array(T_ref_obj, dtype=float), np.array(T_obj_tool, dtype=float), 0.0
+    z = T_obj_tool[:3, 2]
+    turn = float(np.arctan2(z[1], z[0]))
+    return hand_yaw(T_ref_obj, T_ref_ee), geo.transform(geo.rot_z(-turn)) @ T_obj_tool, turn
+
+
+def tool_poses(T_ref_obj: np.ndarray, T_obj_tool: np.ndarray) -> np.ndarray:
+    """The tool poses (N, 4, 4, the reference frame) that move the held object along ``T_ref_obj``."""
+    return np.einsum("nij,jk->nik", T_ref_obj, T_obj_tool)

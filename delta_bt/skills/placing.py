@@ -1,6 +1,8 @@
 """A place's demonstrated motion fitted to where the object goes: under a shelf board, between two.
 
-The place demonstration lowers the object from about 12 cm above its spot. On a shelf the board
+The place demonstration, carried over to the held object (:func:`place_frames`), sets it down a
+little above its spot, exactly where it was asked to stand. It lowers the object from about 12 cm
+above its spot. On a shelf the board
 above leaves less room than that: the motion is then kept below the board, and it enters
 horizontally along the gripper's axis, the way a bottle is slid onto a shelf. An object set
 between two others stands in the middle of the free stretch of the line joining them
@@ -12,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from delta_bt import geometry as geo
 from delta_bt.skill_config import POLICIES
+from delta_bt.skills.carrying import held_demonstration, tool_poses
 from delta_bt.world.scene import Fixture
 
 #: Horizontal entry (m) before the lowered demonstration, and the spacing of its poses; kept
@@ -20,10 +24,50 @@ from delta_bt.world.scene import Fixture
 #: and each of its two neighbours' (m). Reasons in ``config/skills.yaml``: place.
 ENTRY, STEP = POLICIES.place.entry, POLICIES.place.entry_step
 KEEP = POLICIES.place.board_keep
+#: m, how far beyond the footprint a board over a spot counts (``config/skills.yaml``: place.board_reach).
+BOARD_REACH = POLICIES.place.board_reach
 BETWEEN_KEEP = POLICIES.place.between_keep
+#: m, a placed object is released this far above its support (``config/skills.yaml``:
+#: place.release_height).
+RELEASE_HEIGHT = POLICIES.place.release_height
 #: How much wider than the grasp (m) the hand opens to let go, widest first (``config/skills.yaml``:
 #: retreat.release_openings).
 RELEASE_OPENINGS = POLICIES.retreat.release_openings
+
+
+def place_frames(T_ref_obj: np.ndarray, T_ref_ee: np.ndarray, T_obj_tool: np.ndarray, T_base_spot: np.ndarray,
+                 symmetric: bool, release_height: float = RELEASE_HEIGHT) -> tuple[np.ndarray, np.ndarray]:
+    """``(T_base_ref, T_ref_tool)``: the frame and the tool poses (N, 4, 4) in it of a place of the
+    held object (the tool at ``T_obj_tool`` in its frame) at ``T_base_spot`` (where it is to stand),
+    from the demonstrated object poses ``T_ref_obj`` and hand poses ``T_ref_ee``.
+
+    The object is carried over as held (:func:`delta_bt.skills.carrying.held_demonstration`; a
+    symmetric one's frame turned with the grasp, the spot's turned the same way, so that the same
+    object pose is reached); released ``release_height`` m above the spot; and the demonstrated
+    final pose, a little off the reference after parsing, lands exactly on the spot. The result is
+    used as demonstrated about the frame (:func:`delta_bt.skills.shaping.as_demonstrated`)."""
+    demo, T_obj_tool, turn = held_demonstration(T_ref_obj, T_ref_ee, T_obj_tool, symmetric)
+    T_base_ref = geo.transform(t=[0.0, 0.0, release_height]) @ T_base_spot @ geo.transform(geo.rot_z(turn))
+    return T_base_ref @ geo.invert(demo[-1]), tool_poses(demo, T_obj_tool)
+
+
+def under_board(T_base_tool: np.ndarray, T_base_spot: np.ndarray, height: float, radius: float,
+                fixtures: dict[str, Fixture], min_room: float = POLICIES.place.min_room
+                ) -> tuple[np.ndarray | None, str]:
+    """A place's tool poses (N, 4, 4, base frame) kept under a board above the spot
+    ``T_base_spot`` when its room (above an object ``height`` m tall, of footprint ``radius`` m,
+    less :data:`KEEP`; a board within :data:`BOARD_REACH` of it) is less than the motion rises:
+    lowered only as far as the room allows, entering horizontally as far as it must
+    (:func:`enter_under`, :func:`entry_length`). ``(None, why)`` when the room is under
+    ``min_room`` m; the same poses (the very array) in the open."""
+    W = np.asarray(T_base_tool, dtype=float)
+    xy, z = T_base_spot[:2, 3], float(T_base_spot[2, 3])
+    room = headroom(xy, z, height, radius + BOARD_REACH, fixtures) - KEEP
+    if room >= float(W[:, 2, 3].max() - W[-1, 2, 3]):
+        return W, ""
+    if room < min_room:
+        return None, f"no room above it there ({max(room, 0.0) * 1000:.0f} mm)"
+    return enter_under(W, room, entry_length(W, xy, z, height, radius, fixtures)), ""
 
 
 def release_width(grasp_width: float, max_width: float, free, openings=RELEASE_OPENINGS) -> float:

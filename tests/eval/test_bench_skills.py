@@ -7,7 +7,6 @@ from eval_fakes import juice_fails_trial
 
 from delta_bt.errors import ConfigError
 from delta_bt.eval import bench_skills
-from delta_bt.world.scene import load_scene
 
 
 def test_the_cells_are_every_pick_every_place_that_fits_and_every_pour_into_a_container():
@@ -35,24 +34,24 @@ def test_an_object_fits_where_its_footprint_can_stand_whole():
     assert bench_skills.phrase("red_cup", ["red_cup", "red_cup_holder"]) == "red cup"
 
 
-def test_each_cell_is_run_over_the_seeds_where_its_object_stands_and_summarised(tmp_path):
-    seeds = range(7, 10)
-    present = sum("cola_bottle_2" in load_scene(bench_skills.TASKS["grocery_stocking"], s).objects for s in seeds)
+def test_each_cell_is_run_over_the_seeds_and_summarised(tmp_path):
     result = bench_skills.run(seeds=3, seed=7, scene="grocery_stocking", skill="pick", workers=2,
                               plot_path=str(tmp_path / "skills.png"), trial_fn=juice_fails_trial)
     cells = {c["object"]: c for c in result["cells"]}
     assert set(cells) == {"cola_bottle", "cola_bottle_2", "glass_bottle", "juice_bottle"}
-    assert cells["cola_bottle_2"]["trials"] == present and cells["cola_bottle"]["trials"] == 3
+    assert cells["cola_bottle_2"]["trials"] == 3 and cells["cola_bottle"]["trials"] == 3
     assert cells["juice_bottle"]["success_rate"] == 0.0 and cells["glass_bottle"]["success_rate"] == 1.0
     (why, count), = cells["juice_bottle"]["failures"].items()
     assert count == 3 and why.startswith("motion at plan / (pick juice_bottle l): 13 tries failed")
     assert why.endswith("…") and len(why) < 220 and "divid…" not in why  # cut at a word
-    assert result["trials"] == 9 + present and result["overall"] == round((6 + present) / (9 + present), 4)
+    assert cells["juice_bottle"]["failed_seeds"] == [7, 8, 9] and cells["glass_bottle"]["failed_seeds"] == []
+    assert result["trials"] == 12 and result["overall"] == 0.75
     assert result["lowest_cell"] == 0.0 and result["seeds"] == [7, 8, 9]
     assert (tmp_path / "skills.png").stat().st_size > 1000
     json.dumps(result)
     text = bench_skills.report(result)
     assert "pick juice_bottle at staging_area: 0 % of 3" in text and "3 x motion at" in text
+    assert "failed at seeds 7, 8, 9" in text
 
 
 def test_an_unknown_scene_or_skill_names_the_valid_ones():

@@ -48,3 +48,36 @@ def test_a_holding_view_tilts_a_side_grasp_less_than_the_carry_tilt(robot):
     T_tool_obj = geo.invert(level) @ geo.transform()  # what that level tool holds upright
     assert _tilt(T, T_tool_obj) == pytest.approx(51.7, abs=0.5)  # atan(0.38 / 0.30)
     assert np.radians(_tilt(T, T_tool_obj)) < CARRY_TILT
+
+
+def test_a_demonstration_is_carried_over_to_the_object_as_held():
+    from delta_bt.skills.carrying import held_demonstration
+
+    demo = np.stack([geo.transform(t=(0.0, 0.0, 0.1)), np.eye(4)])
+    hands = np.stack([geo.transform(np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]), (0.0, 0.0, 0.1))] * 2)
+    # held with the tool's axis 30 degrees round the object's axis from its x
+    T_obj_tool = geo.transform(geo.rot_z(np.radians(30.0)) @ np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]),
+                               (0.0, 0.0, 0.08))
+    same, tool, turn = held_demonstration(demo, hands, T_obj_tool, symmetric=False)
+    np.testing.assert_array_equal(same, demo)
+    np.testing.assert_array_equal(tool, T_obj_tool)
+    assert turn == 0.0
+    spun, tool, turn = held_demonstration(demo, hands, T_obj_tool, symmetric=True)
+    assert np.isclose(np.degrees(turn), 30.0)
+    np.testing.assert_allclose(tool[:3, 2], [1.0, 0.0, 0.0], atol=1e-12)  # the approach along the object's x
+    np.testing.assert_allclose(tool[:3, 3], [0.0, 0.0, 0.08], atol=1e-12)
+    np.testing.assert_allclose(spun[:, :3, 0], [[1.0, 0.0, 0.0]] * 2, atol=1e-12)  # x: the hand's approach
+    np.testing.assert_allclose(spun[:, :3, 3], demo[:, :3, 3])
+
+
+def test_a_pour_keeps_the_spout_where_it_was_for_a_taller_container():
+    from delta_bt.skills.pouring import Vessel, pour_tool_poses
+
+    # Upright all the way (nothing flows), 30 cm over the container: a held container 2 cm taller
+    # than the demonstrated one is carried 2 cm lower; the tool holds it 5 cm up its axis.
+    demo = np.stack([geo.transform(t=(0.0, 0.1, 0.3)), geo.transform(t=(0.0, 0.05, 0.3))])
+    hands = demo.copy()
+    poses = pour_tool_poses(demo, hands, geo.transform(t=(0.0, 0.0, 0.05)), False,
+                            (Vessel(0.10, 0.03), Vessel(0.2, 0.02)), (Vessel(0.12, 0.03), Vessel(0.2, 0.02)))
+    np.testing.assert_allclose(poses[:, :3, 3], [[0.0, 0.1, 0.33], [0.0, 0.05, 0.33]], atol=1e-12)
+    np.testing.assert_allclose(poses[:, :3, :3], demo[:, :3, :3])

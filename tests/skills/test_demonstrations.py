@@ -216,28 +216,28 @@ def test_cli_records_and_parses_into_a_database(tmp_path, capsys):
 def test_mesh_database_add_canonicalises_and_lists(tmp_path, monkeypatch, capsys):
     import trimesh
 
-    from delta_bt.skills import mesh_index as mesh_db
+    from delta_bt.skills import mesh_index
 
     # A 40 x 20 x 120 mm box in millimetres, lying along y, off-centre.
     box = trimesh.creation.box((40.0, 120.0, 20.0))
     box.apply_translation((300.0, -50.0, 70.0))
     source = tmp_path / "box.stl"
     box.export(str(source))
-    out = mesh_db.add_mesh(source, "tall_box", "box", scale=0.001, up="y", directory=tmp_path / "meshes")
+    out = mesh_index.add_mesh(source, "tall_box", "box", scale=0.001, up="y", directory=tmp_path / "meshes")
     mesh = trimesh.load(str(out))
     lo, hi = mesh.bounds
     np.testing.assert_allclose(lo[2], 0.0, atol=1e-9)
     np.testing.assert_allclose(hi[2], 0.12, atol=1e-6)  # the file's y (120 mm) is now up, in metres
     np.testing.assert_allclose((lo[:2] + hi[:2]) / 2, [0.0, 0.0], atol=1e-9)
     assert hi[0] - lo[0] >= hi[1] - lo[1]  # the footprint's major axis along x
-    names = [e.name for e in mesh_db.list_meshes(tmp_path / "meshes")]
+    names = [e.name for e in mesh_index.list_meshes(tmp_path / "meshes")]
     assert "tall_box" in names and "beaker" in names
     with pytest.raises(ConfigError, match="already in the database"):
-        mesh_db.add_mesh(source, "tall_box", "box", directory=tmp_path / "meshes")
+        mesh_index.add_mesh(source, "tall_box", "box", directory=tmp_path / "meshes")
     with pytest.raises(ConfigError, match=r"cannot read the mesh|no triangle mesh"):
         bad = tmp_path / "bad.obj"
         bad.write_text("this is not a mesh")
-        mesh_db.add_mesh(bad, "bad", "box", directory=tmp_path / "meshes")
+        mesh_index.add_mesh(bad, "bad", "box", directory=tmp_path / "meshes")
 
 
 def test_hand_detector_adapter_writes_keypoints_the_parser_reads(recorded, tmp_path):

@@ -223,3 +223,44 @@ def test_the_papers_alignment_is_tried_at_each_perturbation():
     np.testing.assert_allclose(out[0].waypoints, retarget(T_base_obj, demo, current))
     moved = geo.transform(t=(0.0, 0.0, -0.005)) @ T_base_obj  # the last offset: 5 mm down
     np.testing.assert_allclose(out[-1].waypoints, retarget(moved, demo, current))
+
+
+def test_a_place_sets_the_object_down_as_held_just_above_its_spot():
+    from delta_bt.skills.placing import RELEASE_HEIGHT, place_frames
+
+    # The parsed final pose lies 2 mm off the demonstrated reference and 1 mm up.
+    demo = np.stack([geo.transform(t=(0.0, 0.0, 0.12)), geo.transform(t=(0.002, 0.0, 0.001))])
+    hands = np.stack([geo.transform(np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]), (0.0, 0.0, 0.2))] * 2)
+    T_obj_tool = geo.transform(geo.rot_z(np.radians(40.0)) @ np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]]),
+                               (0.0, 0.0, 0.12))
+    T_spot = geo.transform(geo.rot_z(np.pi / 2), (0.5, 0.2, 0.1))
+    for symmetric in (False, True):
+        T_base_ref, T_ref_tool = place_frames(demo, hands, T_obj_tool, T_spot, symmetric)
+        final_tool = T_base_ref @ T_ref_tool[-1]
+        # the tool ends where holding the object as grasped puts it, released 4 mm above the spot
+        np.testing.assert_allclose(final_tool, geo.transform(t=(0.0, 0.0, RELEASE_HEIGHT)) @ T_spot @ T_obj_tool,
+                                   atol=1e-12)
+        np.testing.assert_allclose(final_tool[:3, 3], [0.5, 0.2, 0.1 + 0.004 + 0.12], atol=1e-12)
+        # and starts 12 cm above that less the parse's 1 mm, its 2 mm aside kept (along the spot's
+        # x, the base's y, turned with the grasp where the object's yaw is free)
+        start = (T_base_ref @ T_ref_tool[0])[:3, 3] - final_tool[:3, 3]
+        assert np.isclose(start[2], 0.119, atol=1e-12) and np.isclose(np.hypot(*start[:2]), 0.002, atol=1e-12)
+        if not symmetric:
+            np.testing.assert_allclose(start, [0.0, -0.002, 0.119], atol=1e-12)
+
+
+def test_a_place_under_a_board_is_lowered_to_the_room_left_or_refused():
+    from delta_bt.skills.placing import KEEP, under_board
+
+    board = {"b": Fixture("b", "box", (0.3, 0.4, 0.015), geo.transform(t=(0.6, 0.0, 0.2575)), (1, 1, 1, 1), True)}
+    spot = geo.transform(t=(0.6, 0.0, 0.0))
+    # the tool 12 cm up the object's axis, coming down from 10 cm above its final pose, along +x
+    R = np.column_stack([[0, 0, -1], [0, 1, 0], [1, 0, 0]])
+    W = np.stack([geo.transform(R, (0.6, 0.0, 0.12 + 0.1 - 0.01 * k)) for k in range(11)])
+    under, why = under_board(W, spot, 0.2, 0.035, board)  # the board's underside at 0.25: 50 - 10 mm left
+    assert why == "" and under[:, 2, 3].max() - W[-1, 2, 3] <= 0.25 - 0.2 - KEEP + 1e-12
+    assert under[0, 0, 3] < 0.6 - 0.01  # entering along the tool axis from the open front
+    opened, why = under_board(W, spot, 0.2, 0.035, {})  # in the open: the very poses
+    assert opened is W and why == ""
+    refused, why = under_board(W, spot, 0.235, 0.035, board)  # 5 mm left: less than min_room
+    assert refused is None and why == "no room above it there (5 mm)"

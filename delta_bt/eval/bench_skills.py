@@ -6,7 +6,7 @@ For each task scene, the cells are:
 - **place**: each object on each other location it fits on, its footprint within the location's
   supporting surface ("Put the {object} on the {location}.");
 - **pour**: each object holding liquid into each other container whose free capacity takes it
-  ("Pour the {object} into the {container}."; the cell's location is the container's).
+  ("Pour the {object} into the {container}."; the cell's ``location`` names the container).
 
 Each cell's instruction is planned by the rules backend, compiled and run on the simulated robot
 (SIMULATION: the kinematic world) in scene variations ``--seed`` to ``--seed + seeds - 1``, one
@@ -38,7 +38,8 @@ REASON_CHARS = 160
 
 @dataclass(frozen=True)
 class Cell:
-    """One entry of the matrix: a skill on an object at a location, asked by ``instruction``."""
+    """One entry of the matrix: a skill on an object at a location (a pour's: into a container),
+    asked by ``instruction``."""
 
     scene: str
     object: str
@@ -87,7 +88,7 @@ def cells_of(task: str, skills=SKILLS) -> list[Cell]:
             for other in objects:
                 room = other.model.capacity_ml - other.liquid.volume_ml if other.model.has_opening else 0.0
                 if other.name != obj.name and room >= obj.liquid.volume_ml:
-                    out.append(Cell(task, obj.name, "pour", other.location,
+                    out.append(Cell(task, obj.name, "pour", other.name,
                                     f"Pour the {it} into the {phrase(other.name, names)}."))
     return out
 
@@ -165,6 +166,10 @@ def run(seeds: int = 10, seed: int = 5000, scene: str = "all", skill: str = "all
     return result
 
 
+def _into(skill: str) -> str:
+    return "into " if skill == "pour" else ""
+
+
 def _median(values: list[float]) -> float | None:
     if not values:
         return None
@@ -192,7 +197,7 @@ def plot(result: dict, path: str | Path) -> Path:
     for (i, j), value in np.ndenumerate(grid):
         if not np.isnan(value):
             ax.text(j, i, f"{100 * value:.0f}", ha="center", va="center", fontsize=8)
-    ax.set_xticks(range(len(cols)), [f"{s}\n{_words(loc)}" for s, loc in cols], fontsize=8)
+    ax.set_xticks(range(len(cols)), [f"{s}\n{_into(s)}{_words(loc)}" for s, loc in cols], fontsize=8)
     ax.set_yticks(range(len(rows)), [f"{_words(s)}: {_words(o)}" for s, o in rows], fontsize=8)
     fig.colorbar(image, ax=ax, label="success (%)")
     seeds = result["seeds"]
@@ -208,7 +213,7 @@ def report(result: dict) -> str:
     lines = [f"skill matrix on the simulated robot, scene variations {seeds[0]}-{seeds[-1]}:"]
     for c in result["cells"]:
         rate = "no trial" if c["success_rate"] is None else f"{100 * c['success_rate']:.0f} % of {c['trials']}"
-        lines.append(f"  [{c['scene']}] {c['skill']} {c['object']} at {c['location']}: {rate}")
+        lines.append(f"  [{c['scene']}] {c['skill']} {c['object']} {_into(c['skill']) or 'at '}{c['location']}: {rate}")
         lines += [f"      {n} x {why}" for why, n in c["failures"].items()]
         if c["failed_seeds"]:
             lines.append(f"      failed at seeds {', '.join(map(str, c['failed_seeds']))}")

@@ -18,6 +18,8 @@ def test_the_cells_are_every_pick_every_place_that_fits_and_every_pour_into_a_co
     pours = {(c.object, c.instruction) for c in lab if c.skill == "pour"}
     # the three holding liquid, each into the four other containers (the mug and the empty cylinder too)
     assert len(pours) == 12 and ("red_cup", "Pour the red cup into the cylinder.") in pours
+    assert {c.location for c in lab if c.skill == "pour" and c.object == "red_cup"} == {
+        "blue_beaker", "cylinder", "mug", "yellow_flask"}  # a pour's cell is named by its container
     assert not any(c.object == "mug" for c in lab if c.skill == "pour")  # empty: nothing to pour
     grocery = bench_skills.cells_of("grocery_stocking")
     colas = tuple(c.instruction for c in grocery if c.skill == "pick" and c.object.startswith("cola"))

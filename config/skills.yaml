@@ -30,6 +30,19 @@ grasp:
   straight: 0.12
   # m, room left before the straight stretch for the tracker to turn onto it.
   straight_gap: 0.03
+perturb:
+  # m and deg, the object-pose perturbations a skill's motion is tried at after the estimated pose,
+  # in turn: each distance along each axis of the object, then each yaw both ways (a pose estimate's
+  # error is a few mm and degrees; an opaque object's median is about 1 mm).
+  translations: [0.005, 0.01]
+  rotations_deg: [3.0, 6.0]
+  # m and deg, none larger than these: beyond them the motion is for another object pose.
+  max_translation: 0.015
+  max_rotation_deg: 8.0
+  # m and deg, on a skill's retry (attempt k, from 1), one perturbation of (k + 1) times these each
+  # way: the first attempt's small ones failed, the next reaches farther.
+  retry_translation: 0.005
+  retry_rotation_deg: 3.0
 corridor:
   # m, obstacles farther than this beyond a finger's outer face do not constrain it (twice the
   # finger's thickness).

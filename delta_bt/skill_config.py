@@ -26,6 +26,18 @@ class GraspPolicy:
 
 
 @dataclass(frozen=True)
+class PerturbPolicy:
+    """See ``config/skills.yaml``: perturb (m, deg)."""
+
+    translations: tuple[float, ...]
+    rotations_deg: tuple[float, ...]
+    max_translation: float
+    max_rotation_deg: float
+    retry_translation: float
+    retry_rotation_deg: float
+
+
+@dataclass(frozen=True)
 class CorridorPolicy:
     """See ``config/skills.yaml``: corridor (m; the aspect is a ratio)."""
 
@@ -86,6 +98,7 @@ class SkillConfig:
     """All the skill policies' numbers (``config/skills.yaml``)."""
 
     grasp: GraspPolicy
+    perturb: PerturbPolicy
     corridor: CorridorPolicy
     place: PlacePolicy
     carry: CarryPolicy

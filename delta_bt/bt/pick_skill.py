@@ -83,8 +83,7 @@ class PickSkill:
         opened = self.arm.open_gripper(width)
         if not opened.reason:
             return True, ""
-        checker = MotionChecker(self.robot, self._map(without=target), self.arm.gripper_width())
-        ok, why = self._move_away(PICK_RETREATS + LIFTS, checker, "back out to open the gripper")
+        ok, why = self._back_off(target, "back out to open the gripper")
         if not ok:
             return False, f"cannot open the gripper ({opened.reason}); {why}"
         opened = self.arm.open_gripper(width)

@@ -38,7 +38,7 @@ from delta_bt.bt.looking import Looking
 from delta_bt.bt.making_room import MakingRoom
 from delta_bt.bt.memory import Memory
 from delta_bt.bt.perception_stack import PerceptionStack
-from delta_bt.bt.pick_skill import PickSkill
+from delta_bt.bt.pick_skill import LIFTS, PICK_RETREATS, PickSkill
 from delta_bt.bt.robot_view import RobotView
 from delta_bt.bt.skill_table import SKILLS
 from delta_bt.cancel import CancelToken
@@ -158,6 +158,12 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
         goal configuration is the IK solution nearest ``seed`` (default: the current one)."""
         q = self.arm.joint_positions()
         checkers = self._checkers(without)
+        touched = self._touching(checkers[-1], q)
+        if touched is not None:  # by the map, the hand stands in it: its estimate moved since the hand came
+            ok, why = self._back_off(touched, f"{what}: back away from '{touched}'")
+            if not ok:
+                return False, why
+            q, checkers = self.arm.joint_positions(), self._checkers(without)
         why = ""
         for checker in checkers:
             try:
@@ -170,6 +176,22 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
                 return self._run(time_parameterize(path.path, self.robot.velocity_limits), checkers[-1], what)
             why = path.reason
         return False, f"{what}: {why}"
+
+    def _touching(self, checker: MotionChecker, q: np.ndarray) -> str | None:
+        """The located object that the arm at ``q`` touches by ``checker``'s map (its hull at its
+        believed pose), or None: no plan starts from inside an obstacle."""
+        contacts = checker.contacts(q) if self.robot.within_limits(q) else []
+        bodies = [b for c in contacts for b in (c.body_a, c.body_b) if b.startswith("object/")]
+        return bodies[0].split("/")[1] if bodies else None
+
+    def _back_off(self, name: str, what: str) -> tuple[bool, str]:
+        """Back the hand out of where the map has ``name`` the way the fingers came in, or up
+        (:data:`delta_bt.bt.pick_skill.PICK_RETREATS`, then :data:`delta_bt.bt.pick_skill.LIFTS`),
+        ``name`` left out of the check: after a grasp that failed, or a look that placed the object
+        again nearer the hand, the hand is where it was, only the estimate moved."""
+        checker = MotionChecker(self.robot, self._map(without=name), self.arm.gripper_width(), self._held(),
+                                carry_tilt=self._carry_tilt())
+        return self._move_away(PICK_RETREATS + LIFTS, checker, what)
 
     # -- skills --------------------------------------------------------------------------------
     def work(self, action: GroundAction):
@@ -227,8 +249,7 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
         return True, ""
 
     def _schedule(self, attempt: int) -> PerturbationSchedule:
-        return PerturbationSchedule() if attempt == 0 else PerturbationSchedule(
-            translations=(0.005 * (attempt + 1),), rotations=(np.radians(3.0 * (attempt + 1)),))
+        return PerturbationSchedule.for_attempt(attempt)
 
     def _move_away(self, moves, checker: MotionChecker, what: str) -> tuple[bool, str]:
         """The first free straight tool motion of ``moves``, (back along the tool axis, up) in m."""

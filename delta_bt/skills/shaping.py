@@ -30,15 +30,28 @@ Offset = tuple[float, float, float, float]
 UNPERTURBED: Offset = (0.0, 0.0, 0.0, 0.0)
 
 
+_PERTURB = POLICIES.perturb
+
+
 @dataclass(frozen=True)
 class PerturbationSchedule:
     """Object-pose perturbations tried in order after the unperturbed pose: each translation
-    magnitude (m) along ±x, ±y, ±z, then each yaw (rad) both ways, all within the bounds."""
+    magnitude (m) along ±x, ±y, ±z, then each yaw (rad) both ways, all within the bounds; the
+    defaults are ``config/skills.yaml``'s perturb."""
 
-    translations: tuple[float, ...] = (0.005, 0.01)
-    rotations: tuple[float, ...] = (np.radians(3.0), np.radians(6.0))
-    max_translation: float = 0.015
-    max_rotation: float = np.radians(8.0)
+    translations: tuple[float, ...] = tuple(_PERTURB.translations)
+    rotations: tuple[float, ...] = tuple(float(np.radians(r)) for r in _PERTURB.rotations_deg)
+    max_translation: float = _PERTURB.max_translation
+    max_rotation: float = float(np.radians(_PERTURB.max_rotation_deg))
+
+    @classmethod
+    def for_attempt(cls, attempt: int) -> PerturbationSchedule:
+        """The schedule of a skill's ``attempt`` (0 the first): the default, then on a retry k one
+        perturbation of k + 1 times ``config/skills.yaml``'s retry steps each way."""
+        if attempt == 0:
+            return cls()
+        return cls(translations=(_PERTURB.retry_translation * (attempt + 1),),
+                   rotations=(float(np.radians(_PERTURB.retry_rotation_deg * (attempt + 1))),))
 
     def offsets(self) -> list[Offset]:
         """(dx, dy, dz, dyaw) in the object frame, the unperturbed pose first."""

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 from helpers import SCENES
 
+from delta_bt import geometry as geo
 from delta_bt.bt.perception_stack import PerceptionSpec, build_stack
 from delta_bt.bt.robot_skills import RobotSkills
 from delta_bt.eval.session import OpenedWorld
@@ -84,3 +85,18 @@ def test_an_object_seen_off_the_location_it_was_looked_for_on_is_not_found_there
     # the same look, its object on the staging area: the cylinder stands 0.3 m and more off it
     missed = skills._locate("cylinder", "staging_area")
     assert not missed.found and "off 'staging_area'" in missed.reason
+
+
+def test_a_move_that_starts_inside_an_objects_believed_hull_backs_the_hand_out_first():
+    # after a failed grasp, or a look that placed it again, the map may have an object where the
+    # hand stands: the move backs out the way the fingers came, that object left out, then plans
+    _, world, skills = _lab(0)
+    assert skills._view("lab_area")[0]
+    tool = skills._tool_pose()
+    skills.memory.poses["mug"] = geo.transform(t=(tool[0, 3], tool[1, 3], tool[2, 3] - 0.05))
+    q = skills.arm.joint_positions()
+    assert skills._touching(skills._checkers()[-1], q) == "mug"
+    ok, why = skills._view("staging_area")
+    assert ok, why
+    assert skills._touching(skills._checkers()[-1], skills.arm.joint_positions()) is None
+    assert not any(e.kind == "collision" for e in world.truth.sim.events)

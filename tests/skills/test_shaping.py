@@ -264,3 +264,13 @@ def test_a_place_under_a_board_is_lowered_to_the_room_left_or_refused():
     assert opened is W and why == ""
     refused, why = under_board(W, spot, 0.235, 0.035, board)  # 5 mm left: less than min_room
     assert refused is None and why == "no room above it there (5 mm)"
+
+
+def test_a_retry_perturbs_farther_within_the_bounds():
+    from delta_bt.skills.shaping import PerturbationSchedule
+
+    assert len(PerturbationSchedule.for_attempt(0).offsets()) == 1 + 2 * 6 + 2 * 2  # 5, 10 mm; 3, 6 degrees
+    first = PerturbationSchedule.for_attempt(1).offsets()  # 10 mm and 6 degrees, each way
+    assert len(first) == 1 + 6 + 2 and first[1] == (0.01, 0.0, 0.0, 0.0) and np.isclose(first[-1][3], -np.radians(6.0))
+    second = PerturbationSchedule.for_attempt(2).offsets()  # 15 mm; 9 degrees is past the 8 degree bound
+    assert len(second) == 1 + 6 and second[1] == (0.015, 0.0, 0.0, 0.0)

@@ -63,9 +63,9 @@ class CarrySkills:
                                                       geo.invert(self.memory.T_tool_held), T_spot,
                                                       obj.rotationally_symmetric)
         W = np.einsum("ij,njk->nik", T_base_ref, T_ref_tool)
-        under, why = placing.under_board(W, T_spot, obj.height, obj.footprint_radius, self.env.fixtures)
+        under, why = placing.under_board(W, T_spot, obj.height, obj.footprint_radius, self.env.fixtures, f"'{held}'")
         if under is None:
-            return False, f"{what}: {why.replace('above it', f'above {held!r}')}"
+            return False, f"{what}: {why}"
         if under is not W:  # lowered under a board: perturbed about the spot as before
             T_ref_tool = np.einsum("ij,njk->nik", geo.invert(T_base_ref), under)
         turns = shaping.TURNS if obj.rotationally_symmetric else ()  # where its yaw is free, other sides

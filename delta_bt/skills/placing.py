@@ -52,21 +52,22 @@ def place_frames(T_ref_obj: np.ndarray, T_ref_ee: np.ndarray, T_obj_tool: np.nda
 
 
 def under_board(T_base_tool: np.ndarray, T_base_spot: np.ndarray, height: float, radius: float,
-                fixtures: dict[str, Fixture], min_room: float = POLICIES.place.min_room
+                fixtures: dict[str, Fixture], name: str = "it", min_room: float = POLICIES.place.min_room
                 ) -> tuple[np.ndarray | None, str]:
     """A place's tool poses (N, 4, 4, base frame) kept under a board above the spot
     ``T_base_spot`` when its room (above an object ``height`` m tall, of footprint ``radius`` m,
     less :data:`KEEP`; a board within :data:`BOARD_REACH` of it) is less than the motion rises:
     lowered only as far as the room allows, entering horizontally as far as it must
     (:func:`enter_under`, :func:`entry_length`). ``(None, why)`` when the room is under
-    ``min_room`` m; the same poses (the very array) in the open."""
+    ``min_room`` m (``name``: the object, for the reason); the same poses (the very array) in the
+    open."""
     W = np.asarray(T_base_tool, dtype=float)
     xy, z = T_base_spot[:2, 3], float(T_base_spot[2, 3])
     room = headroom(xy, z, height, radius + BOARD_REACH, fixtures) - KEEP
     if room >= float(W[:, 2, 3].max() - W[-1, 2, 3]):
         return W, ""
     if room < min_room:
-        return None, f"no room above it there ({max(room, 0.0) * 1000:.0f} mm)"
+        return None, f"no room above {name} there ({max(room, 0.0) * 1000:.0f} mm)"
     return enter_under(W, room, entry_length(W, xy, z, height, radius, fixtures)), ""
 
 

@@ -262,8 +262,8 @@ def test_a_place_under_a_board_is_lowered_to_the_room_left_or_refused():
     assert under[0, 0, 3] < 0.6 - 0.01  # entering along the tool axis from the open front
     opened, why = under_board(W, spot, 0.2, 0.035, {})  # in the open: the very poses
     assert opened is W and why == ""
-    refused, why = under_board(W, spot, 0.235, 0.035, board)  # 5 mm left: less than min_room
-    assert refused is None and why == "no room above it there (5 mm)"
+    refused, why = under_board(W, spot, 0.235, 0.035, board, "'juice_bottle'")  # 5 mm left: under min_room
+    assert refused is None and why == "no room above 'juice_bottle' there (5 mm)"
 
 
 def test_a_retry_perturbs_farther_within_the_bounds():

@@ -30,6 +30,12 @@ grasp:
   straight: 0.12
   # m, room left before the straight stretch for the tracker to turn onto it.
   straight_gap: 0.03
+  # deg, when no side's level grasp is planned, the grasp tilted down about its closing axis by
+  # each of these, tried in turn: an object low and far from the base (at a table's back edge), or
+  # behind a taller one, is out of the level hand's reach, while the wrist above it is not; the
+  # pads still close level on its sides (the closing axis stays horizontal). Past 60 degrees the
+  # hand comes down on a body's top and, at 70 cm, out of the arm's reach.
+  pitches_deg: [20.0, 40.0, 60.0]
 perturb:
   # m and deg, the object-pose perturbations a skill's motion is tried at after the estimated pose,
   # in turn: each distance along each axis of the object, then each yaw both ways (a pose estimate's

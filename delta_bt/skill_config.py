@@ -23,6 +23,7 @@ class GraspPolicy:
     corridor_keep: float
     straight: float
     straight_gap: float
+    pitches_deg: tuple[float, ...]
 
 
 @dataclass(frozen=True)

@@ -112,6 +112,9 @@ class Islands:
     def first_invalid(self, Q):
         return next((i for i, q in enumerate(Q) if not self.valid(q)), None)
 
+    def segment_free(self, a, b):
+        return self.first_invalid(np.linspace(a, b, 20)) is None
+
 
 def test_global_planning_stops_mid_solve_when_cancelled(robot):
     from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path

@@ -5,6 +5,8 @@ The robot views the object from an oblique pose; the demonstration is retargeted
 (symmetric objects face the robot); IK gives the trajectory's start. Reachable queries (IK
 converges to a collision-free start) are planned from the home configuration with OMPL,
 tracked with the QP IK, validated, and executed in the simulator, which reports any collision.
+``approach_rejections`` counts the global planner's own paths that validation rejected: each of
+its segments is certified collision-free whole (:mod:`delta_bt.motion.swept`), so none should be.
 The collision map is the scene's ground-truth object cloud (SIMULATION) voxelised at 2 cm plus
 the fixtures; the grasped object is checked as its mesh in the last inch.
 
@@ -94,7 +96,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
     planner_config = GlobalPlannerConfig(time_budget_s=time_budget_s, seed=seed)
     for scene_name in SCENES:
         plan_ms, pos_err, rot_err = [], [], []
-        successes = executed = collided = reachable = track_failed = invalid = 0
+        successes = executed = collided = reachable = track_failed = invalid = approach_rejected = 0
         skill_executed, skill_ms, skill_failures = 0, [], []
         for q in range(queries):
             scene = load_scene(config.CONFIG_ROOT / "scenes" / f"{scene_name}.yaml", seed + q)
@@ -139,8 +141,10 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
             follow = time_parameterize(simplify_path(np.vstack([q_start, tracked.positions])),
                                        robot.velocity_limits, velocity_fraction=0.5)
             follow_checker = MotionChecker(robot, follow_map, width, target=(target.model, target.T_world_object))
-            if validate(approach, checker, home) or validate(follow, follow_checker, q_start):
+            approach_problems = validate(approach, checker, home)
+            if approach_problems or validate(follow, follow_checker, q_start):
                 invalid += 1
+                approach_rejected += bool(approach_problems)  # the global planner's own path: never, by construction
                 continue  # never executed: validation stands between planning and the robot
             sim = KinematicSimulator(scene)
             sim.open_gripper(width)
@@ -156,6 +160,7 @@ def run(queries: int = 100, seed: int = 0, time_budget_s: float = 1.0) -> dict:
             "plan_ms_p99": _percentile(plan_ms, 99),
             "final_pos_err_mm_median": _percentile(pos_err, 50), "final_rot_err_deg_median": _percentile(rot_err, 50),
             "tracking_failures": track_failed, "validation_rejections": invalid,
+            "approach_rejections": approach_rejected,
             "executed": executed, "collision_fraction": round(collided / executed, 4) if executed else None,
             "executed_rate": round(skill_executed / reachable, 4) if reachable else None,
             "skill_plan_ms_median": _percentile(skill_ms, 50), "skill_failures": skill_failures,
@@ -195,7 +200,8 @@ def report(result: dict) -> str:
                      f"p90 {row['plan_ms_p90']} ms, p99 {row['plan_ms_p99']} ms; "
                      f"last-inch final error median {row['final_pos_err_mm_median']} mm, "
                      f"{row['final_rot_err_deg_median']} deg; tracking failures {row['tracking_failures']}, "
-                     f"rejected by validation {row['validation_rejections']}, executed {row['executed']}, "
+                     f"rejected by validation {row['validation_rejections']} (of them for the global "
+                     f"planner's path {row['approach_rejections']}), executed {row['executed']}, "
                      f"fraction with a collision: {row['collision_fraction']}")
         rate = "n/a" if row["executed_rate"] is None else f"{row['executed_rate'] * 100:.1f} %"
         lines.append(f"  as the pick skill plans it: executed {rate} of the reachable queries, planning median "

@@ -1,5 +1,6 @@
 """State validity for motion planning: joint limits, collisions of the arm, gripper, camera and
-held object with the collision map and with the arm itself, and how far a held container tilts."""
+held object with the collision map and with the arm itself, and how far a held container tilts;
+and the same for every state of a straight joint-space motion (:mod:`delta_bt.motion.swept`)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.motion.kinematics import PlacoKinematics
+from delta_bt.motion.swept import motion_bounds, pair_masks, probes, reach_bounds, safe_step, travel_step
 from delta_bt.types import Contact
 from delta_bt.world.collision import CollisionWorld
 from delta_bt.world.collision_map import CollisionMap
@@ -14,6 +16,15 @@ from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
 
 HELD = "held"
+#: The discrete checks' resolution: no point of the arm moves more than this (m) between checked
+#: states (validation's, and a motion's near contact).
+RESOLUTION = 0.005
+#: Distance (m) from a joint axis to the farthest point of the arm beyond it: bounds how far
+#: any point moves per radian, to turn the Cartesian resolution into a joint step.
+REACH = 1.2
+#: Spacing (rad of the largest joint's travel) of the single states checked before a segment is
+#: certified: a blocked segment is usually found at one of them, at the cost of one check.
+PROBE = 0.25
 TARGET = "target"
 
 
@@ -46,6 +57,12 @@ class MotionChecker:
         if held is not None:
             self.world.attach(HELD, held[1])
         self.checks = 0
+        bodies = self.world.moving_bodies()
+        self._radii = np.array([r for _, _, r in bodies])
+        self._reach = reach_bounds(robot.model, robot.config.arm_joints, bodies)
+        self._pairs = np.array(self.world.self_pairs(), dtype=int).reshape(-1, 2)
+        self._masks = pair_masks(self._reach, self._pairs)
+        self._joints = [(robot.model.joint(j).child, robot.model.joint(j).axis) for j in robot.config.arm_joints]
 
     def contacts(self, q: np.ndarray, first_only: bool = True) -> list[Contact]:
         """Collisions at ``q``."""
@@ -79,3 +96,59 @@ class MotionChecker:
             if not self.valid(Q[k]):
                 return k
         return None
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether every configuration on the straight joint line from ``a`` to ``b`` (rad) is valid.
+
+        Conservative advancement (:mod:`delta_bt.motion.swept`) from both ends in turn: each
+        checked state's clearances certify the stretch beyond it; where they certify less than the
+        discrete resolution (``RESOLUTION`` of the farthest point's travel), the next state is
+        that far on, as validation checks them. Valid when the two fronts meet.
+        """
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if not (self.robot.within_limits(a) and self.robot.within_limits(b)):
+            return False  # the limits are a box: the segment is within them when its ends are
+        delta = b - a
+        span = float(np.abs(delta).max())
+        fine = RESOLUTION / REACH / span if span > 0 else 1.0
+        for f in probes(span, PROBE):
+            if not self.valid(a + f * delta):
+                return False
+        low, high, forward = 0.0, 1.0, True
+        while low < high:
+            step = self._free_step(a + (low if forward else high) * delta, delta)
+            if step is None:
+                return False
+            if forward:
+                low += max(step, fine)
+            else:
+                high -= max(step, fine)
+            forward = not forward
+        return True
+
+    def _free_step(self, q: np.ndarray, delta: np.ndarray) -> float | None:
+        """How far along ``delta`` (in its fraction) the arm moves from ``q`` before anything can
+        touch; None when ``q`` itself is invalid."""
+        poses = self.kinematics.link_poses(q, self.width)
+        margin = np.inf
+        if self.carry_tilt is not None:
+            margin = self.carry_tilt - self._tilt(poses)
+            if margin < 0:
+                return None
+        self.checks += 1
+        world, own, centres = self.world.clearances(poses)
+        origins = np.array([poses[child][:3, 3] for child, _ in self._joints])
+        axes = np.array([poses[child][:3, :3] @ axis for child, axis in self._joints])
+        W, V = motion_bounds(centres, self._radii, origins, axes, self._reach, delta)
+        tilt_rate = float(np.abs(delta).sum()) if self.carry_tilt is not None else 0.0
+        linear, quadratic = W.sum(axis=1), V.sum(axis=1)
+        exact = np.zeros(len(world), dtype=bool)
+        while len(world):  # the world's distance made exact for the body that limits the step, until it stays it
+            body = int(np.argmin(travel_step(world, linear, quadratic)))
+            if exact[body]:
+                break
+            world[body], exact[body] = self.world.refine(body), True
+        step = safe_step(world, own, W, V, self._pairs, self._masks, margin, tilt_rate)
+        if step <= 0 and self.world.robot_contacts(poses):
+            return None
+        return step

@@ -2,14 +2,17 @@
 demonstration-based trajectory, avoiding the collision map.
 
 RRTConnect by default (any planner of ``PLANNERS``), path simplification, then the trapezoidal
-time parameterisation of :mod:`delta_bt.motion.timing`. A plan runs in the skill's thread; its
-cancel token (:mod:`delta_bt.cancel`) ends OMPL's solve through its termination condition, so a
-halted skill stops planning at once.
+time parameterisation of :mod:`delta_bt.motion.timing`. Every motion OMPL tries between two
+states, and every shortcut, is checked whole by :meth:`MotionChecker.segment_free` (conservative
+advancement, :mod:`delta_bt.motion.swept`): a path found is collision-free between its states
+too, so validation, which checks the timed trajectory every 5 mm, passes it. A plan runs in the
+skill's thread; its cancel token (:mod:`delta_bt.cancel`) ends OMPL's solve through its
+termination condition, so a halted skill stops planning at once.
 """
 
 from __future__ import annotations
 
-import itertools
+import functools
 import time
 from dataclasses import dataclass
 
@@ -18,8 +21,6 @@ import numpy as np
 from delta_bt.cancel import CancelToken, check
 from delta_bt.errors import UnknownNameError
 from delta_bt.motion.checker import MotionChecker
-from delta_bt.motion.validate import REACH as VALIDATION_REACH
-from delta_bt.motion.validate import RESOLUTION as VALIDATION_RESOLUTION
 
 
 def _planners() -> dict:
@@ -39,8 +40,6 @@ class GlobalPlannerConfig:
     Attributes:
         planner: an OMPL geometric planner of ``PLANNER_NAMES``.
         time_budget_s: the most time one solve may take (s).
-        edge_resolution: joint step (rad) at which OMPL checks motions between states; the final
-            trajectory is checked again at 5 mm by :func:`delta_bt.motion.validate.validate`.
         simplify: shorten the path by greedy shortcuts (OMPL's own simplifier costs about ten
             times the solve here).
         seed: OMPL's random seed (set once per process, before its first use).
@@ -49,7 +48,6 @@ class GlobalPlannerConfig:
 
     planner: str = "RRTConnect"
     time_budget_s: float = 1.0
-    edge_resolution: float = 0.05
     simplify: bool = True
     seed: int = 0
     range: float = 1.0
@@ -104,28 +102,19 @@ def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndar
         if not robot.within_limits(q) or contacts:
             why = f"'{contacts[0].body_a}' touches '{contacts[0].body_b}'" if contacts else "outside the joint limits"
             return done(False, np.zeros((0, robot.dof)), f"the {label} configuration is invalid: {why}")
-    # A path is checked at the validation's resolution (5 mm of any link's travel), the straight one
-    # too; one found at the edge resolution that grazes something between its checked states is
-    # planned again, finer.
-    fine = VALIDATION_RESOLUTION / VALIDATION_REACH
-    if _segment_free(checker, q_start, q_goal, fine):
+    if checker.segment_free(q_start, q_goal):
         return done(True, np.array([q_start, q_goal]))
-
-    for resolution in (config.edge_resolution, max(fine, config.edge_resolution / 4), fine):
-        path = _solve(checker, q_start, q_goal, config, resolution, cancel)
-        check(cancel, "global planning")
-        if path is None:
-            return done(False, np.zeros((0, robot.dof)),
-                        f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
-        if all(_segment_free(checker, a, b, fine) for a, b in itertools.pairwise(path)):
-            return done(True, path)
-    return done(False, np.zeros((0, robot.dof)), f"{config.planner}'s paths graze obstacles between their "
-                                                 "checked states, also at a finer edge resolution")
+    path = _solve(checker, q_start, q_goal, config, cancel)
+    check(cancel, "global planning")
+    if path is None:
+        return done(False, np.zeros((0, robot.dof)),
+                    f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
+    return done(True, path)
 
 
 def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, config: GlobalPlannerConfig,
-           resolution: float, cancel: CancelToken | None = None) -> np.ndarray | None:
-    """OMPL's path (simplified), its motions checked every ``resolution`` rad; None when none found."""
+           cancel: CancelToken | None = None) -> np.ndarray | None:
+    """OMPL's path (simplified), each of its motions checked whole; None when none found."""
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -144,7 +133,8 @@ def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, conf
     setup = og.SimpleSetup(space)
     setup.setStateValidityChecker(lambda s: checker.valid(np.array([s[i] for i in range(robot.dof)])))
     info = setup.getSpaceInformation()
-    info.setStateValidityCheckingResolution(resolution / space.getMaximumExtent())
+    motions = _motion_validator()(info, checker)
+    info.setMotionValidator(motions)
     start, goal = space.allocState(), space.allocState()
     for i in range(robot.dof):
         start[i], goal[i] = float(q_start[i]), float(q_goal[i])
@@ -164,21 +154,39 @@ def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, conf
         return None
     solution = setup.getSolutionPath()
     path = np.array([[solution.getState(k)[i] for i in range(robot.dof)] for k in range(solution.getStateCount())])
-    return shortcut(path, checker, resolution) if config.simplify else path
+    return shortcut(path, checker, ends_blocked=True) if config.simplify else path
 
 
-def _segment_free(checker: MotionChecker, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
-    steps = max(2, int(np.ceil(np.abs(b - a).max() / resolution)) + 1)
-    return checker.first_invalid(a + np.linspace(0.0, 1.0, steps)[1:-1, None] * (b - a)) is None
+@functools.cache
+def _motion_validator():
+    """The class of OMPL's check of the motion between two states (OMPL is imported on first use)."""
+    from ompl import base as ob
+
+    class MotionValidator(ob.MotionValidator):
+        """The checker's certified segment check."""
+
+        def __init__(self, info, checker: MotionChecker) -> None:
+            super().__init__(info)
+            self.checker = checker
+            self.dof = checker.robot.dof
+
+        def checkMotion(self, s1, s2) -> bool:  # OMPL's name
+            a = np.array([s1[i] for i in range(self.dof)])
+            return self.checker.segment_free(a, np.array([s2[i] for i in range(self.dof)]))
+
+    return MotionValidator
 
 
-def shortcut(path: np.ndarray, checker: MotionChecker, resolution: float) -> np.ndarray:
+def shortcut(path: np.ndarray, checker: MotionChecker, ends_blocked: bool = False) -> np.ndarray:
     """Greedy string pulling: from each kept state jump to the farthest state a straight
-    collision-free segment reaches (segments checked every ``resolution`` rad)."""
+    collision-free segment reaches (each segment checked whole); ``ends_blocked``: the straight
+    segment from the first state to the last is known to be blocked."""
     kept, i = [path[0]], 0
     while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and not _segment_free(checker, path[i], path[j], resolution):
+        if ends_blocked and i == 0 and j > 1:
+            j -= 1
+        while j > i + 1 and not checker.segment_free(path[i], path[j]):
             j -= 1
         kept.append(path[j])
         i = j

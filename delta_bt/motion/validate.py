@@ -13,15 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.checker import REACH, RESOLUTION, MotionChecker
 from delta_bt.motion.timing import DEFAULT_ACCELERATION
 from delta_bt.types import Contact, JointTrajectory
 
 START_TOLERANCE = 0.01  # rad
-RESOLUTION = 0.005  # m
-#: Distance (m) from a joint axis to the farthest point of the arm beyond it: bounds how far
-#: any point moves per radian, to turn the Cartesian resolution into a joint step.
-REACH = 1.2
 VELOCITY_SLACK = 0.01
 ACCELERATION_SLACK = 0.05
 

@@ -15,6 +15,8 @@ object: the demonstrated object's yaw says nothing about this one's. The policy,
    (``corridor.centred``), then perturbed, retargeted (the paper's alignment towards the current
    end effector) and its last ``straight`` metres laid on the grasp axis after ``gap`` metres to
    turn onto it (:func:`delta_bt.skills.retarget.straighten`).
+5. Last, the first side's grasp tilted down about its closing axis by each of ``pitches``
+   (:func:`pitched`), unperturbed: a level hand cannot reach an object low and far from the base.
 
 The corridor geometry (the map's walls and obstacles, the fingers' size) comes from the caller
 through :class:`Corridor`, so the policy itself is pure.
@@ -27,6 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
+from delta_bt import geometry as geo
 from delta_bt.skill_config import POLICIES
 from delta_bt.skills.retarget import facing_base, retarget, straighten
 from delta_bt.skills.shaping import TURNS, UNPERTURBED, Candidate, PerturbationSchedule, perturbed, turned
@@ -37,6 +40,8 @@ STRAIGHT, STRAIGHT_GAP = POLICIES.grasp.straight, POLICIES.grasp.straight_gap
 #: m, the opening beyond the object's diameter when approaching a grasp, and the one tried first on
 #: a glass where the space allows (``config/skills.yaml``: grasp.clearance, grasp.wide_clearance).
 CLEARANCE, WIDE_CLEARANCE = POLICIES.grasp.clearance, POLICIES.grasp.wide_clearance
+#: rad, the downward tilts of a grasp tried after every level one (``config/skills.yaml``: grasp.pitches_deg).
+PITCHES = tuple(np.radians(POLICIES.grasp.pitches_deg))
 
 
 def openings(diameter: float, stroke: float, transparent: bool = True) -> tuple[float, ...]:
@@ -102,11 +107,28 @@ def grasp_sides(T_base_obj: np.ndarray, T_obj_grasp: np.ndarray, schedule: Pertu
         yield corridor.centred(turned(T_base, t), T_obj_grasp), (0.0, 0.0, 0.0, float(t))
 
 
+def pitched(T_obj_ee: np.ndarray, angle: float) -> np.ndarray:
+    """The demonstration ``T_obj_ee`` (N, 4, 4, the object frame, ending in the grasp) turned about
+    its grasp's closing axis (the final tool y) through the grasp point, so that the final approach
+    (tool z) descends by ``angle`` (rad) more: the fingers close at the same point, level, with the
+    hand above the object instead of beside it."""
+    grasp_pose = T_obj_ee[-1]
+    point, approach = grasp_pose[:3, 3], grasp_pose[:3, 2]
+    R = geo.axis_angle_to_matrix(grasp_pose[:3, 1], angle)
+    if (R @ approach)[2] > approach[2]:
+        R = geo.axis_angle_to_matrix(grasp_pose[:3, 1], -angle)
+    return geo.transform(R, point - R @ point)[None] @ T_obj_ee
+
+
 def grasp(T_base_obj: np.ndarray, T_obj_ee: np.ndarray, T_base_current: np.ndarray, schedule: PerturbationSchedule,
           corridor: Corridor, straight: float = STRAIGHT, gap: float = STRAIGHT_GAP,
-          turns=TURNS) -> Iterator[Candidate]:
+          turns=TURNS, pitches=PITCHES) -> Iterator[Candidate]:
     """A grasp's candidate motions: the demonstration ``T_obj_ee`` (N, 4, 4, the object frame,
     ending in the grasp) for the object at ``T_base_obj``, with the end effector now at
     ``T_base_current`` (the module docstring)."""
     for T_obj, offset in grasp_sides(T_base_obj, T_obj_ee[-1], schedule, corridor, turns):
         yield Candidate(straighten(retarget(T_obj, T_obj_ee, T_base_current), straight, gap), offset)
+    for angle in pitches:
+        tilted = pitched(T_obj_ee, angle)
+        T_obj = corridor.centred(facing_base(T_base_obj, tilted[-1][None]), tilted[-1])
+        yield Candidate(straighten(retarget(T_obj, tilted, T_base_current), straight, gap), UNPERTURBED)

@@ -45,6 +45,16 @@ class _Body:
     obj: fcl.CollisionObject
     T_offset: np.ndarray  # shape pose in the body's frame (link frame, object frame)
     radius: float = 0.0  # bounding-sphere radius about the shape's origin (m)
+    #: A box holding the shape, in the shape's frame: (centre, half extents), m.
+    box: tuple[np.ndarray, np.ndarray] = (np.zeros(3), np.zeros(3))
+
+
+def _half_extents(kind: str, dims: tuple[float, ...]) -> np.ndarray:
+    if kind == "box":
+        return np.asarray(dims, dtype=float) / 2
+    if kind == "cylinder":
+        return np.array([dims[0], dims[0], dims[1] / 2])
+    return np.full(3, float(dims[0]))
 
 
 def _bounding_radius(kind: str, dims: tuple[float, ...]) -> float:
@@ -73,11 +83,16 @@ class CollisionWorld:
         self._static_links = {robot.model.root}
         self._geometries: list[fcl.CollisionGeometry] = []
         self._names: dict[int, str] = {}  # id of each world geometry -> body name, to read contacts
-        self._fixtures = {name: self._world_body(name, _primitive(f.kind, f.dims), f.T_world_fixture)
+        self._fixtures = {name: self._world_body(name, _primitive(f.kind, f.dims), f.T_world_fixture,
+                                                 box=(np.zeros(3), _half_extents(f.kind, f.dims)))
                           for name, f in fixtures.items()}
         lift = np.eye(4)
         lift[2, 3] = CONTACT_MARGIN
-        self._objects = {name: self._world_body(name, self._bvh(m), lift, lift) for name, m in objects.items()}
+        self._objects = {name: self._world_body(name, self._bvh(m), lift, lift,
+                                                float(np.linalg.norm(m.mesh.vertices, axis=1).max()),
+                                                (m.mesh.bounds.mean(axis=0), np.ptp(m.mesh.bounds, axis=0) / 2))
+                         for name, m in objects.items()}
+        self._boxes: tuple | None = None  # the obstacles' boxes in the world, while nothing moves
         gripper_links = {robot.config.tool_frame, robot.config.flange_frame, "gripper_base_link",
                          *(robot.model.joint(j).child for j in robot.config.gripper.finger_joints)}
         self._gripper_links = gripper_links
@@ -96,11 +111,12 @@ class CollisionWorld:
         self._world.setup()
 
     def _world_body(self, name: str, geometry: fcl.CollisionGeometry, T_world: np.ndarray,
-                    T_offset: np.ndarray | None = None) -> _Body:
+                    T_offset: np.ndarray | None = None, radius: float = 0.0,
+                    box: tuple[np.ndarray, np.ndarray] = (np.zeros(3), np.zeros(3))) -> _Body:
         self._names[id(geometry)] = name
         self._geometries.append(geometry)  # keep each geometry alive and its id unique
         return _Body(name, fcl.CollisionObject(geometry, _transform(T_world)),
-                     np.eye(4) if T_offset is None else T_offset)
+                     np.eye(4) if T_offset is None else T_offset, radius, box)
 
     @staticmethod
     def _bvh(model: ObjectModel) -> fcl.BVHModel:
@@ -120,12 +136,14 @@ class CollisionWorld:
         """Move object ``name`` (its canonical frame) to ``T_world_object``."""
         body = self._objects[name]
         body.obj.setTransform(_transform(T_world_object @ body.T_offset))
+        self._boxes = None
         if name != self._held:
             self._world.update(body.obj)
 
     def attach(self, name: str, T_tool_object: np.ndarray) -> None:
         """Carry object ``name`` with the tool frame; it leaves the static world."""
         self._held = name
+        self._boxes = None
         self._T_tool_held = T_tool_object.copy()
         self._world.unregisterObject(self._objects[name].obj)
         self._world.update()
@@ -135,6 +153,7 @@ class CollisionWorld:
         if self._held is None:
             return
         name, self._held = self._held, None
+        self._boxes = None
         self._world.registerObject(self._objects[name].obj)
         self.set_object_pose(name, T_world_object)
         self._world.update()
@@ -148,18 +167,7 @@ class CollisionWorld:
             first_only: stop at the first contact found.
         """
         contacts: list[Contact] = []
-        moving = []
-        for i, body in enumerate(self._links):
-            T = link_poses[body.name] @ body.T_offset
-            self._centres[i] = T[:3, 3]
-            body.obj.setTransform(_transform(T))
-            if body.name not in self._static_links:
-                moving.append(body)
-        if self._held is not None:
-            held = self._objects[self._held]
-            T_world_object = link_poses[self.robot.config.tool_frame] @ self._T_tool_held
-            held.obj.setTransform(_transform(T_world_object @ held.T_offset))
-            moving.append(held)
+        moving = self._place(link_poses)
         request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
         data = fcl.CollisionData(request=request)  # building one costs more than a query: share it
         for body in moving:
@@ -176,6 +184,102 @@ class CollisionWorld:
                     return contacts
         contacts.extend(self._self_contacts(first_only and not contacts))
         return contacts[:1] if first_only else contacts
+
+    def _place(self, link_poses: dict[str, np.ndarray]) -> list[_Body]:
+        """Pose every link shape (and the held object) at ``link_poses``; the bodies that move, in
+        the order of :meth:`moving_bodies`."""
+        moving = []
+        for i, body in enumerate(self._links):
+            T = link_poses[body.name] @ body.T_offset
+            self._centres[i] = T[:3, 3]
+            body.obj.setTransform(_transform(T))
+            if body.name not in self._static_links:
+                moving.append(body)
+        if self._held is not None:
+            held = self._objects[self._held]
+            T_world_object = link_poses[self.robot.config.tool_frame] @ self._T_tool_held
+            held.obj.setTransform(_transform(T_world_object @ held.T_offset))
+            moving.append(held)
+        return moving
+
+    def moving_bodies(self) -> list[tuple[str, np.ndarray, float]]:
+        """(link, ``T_link_shape``, bounding radius in m) of each body that moves with the arm, in
+        the order :meth:`clearances` reports them; a held object's link is the tool frame."""
+        bodies = [(b.name, b.T_offset, b.radius) for b in self._links if b.name not in self._static_links]
+        if self._held is not None:
+            held = self._objects[self._held]
+            bodies.append((self.robot.config.tool_frame, self._T_tool_held @ held.T_offset, held.radius))
+        return bodies
+
+    def self_pairs(self) -> list[tuple[int, int]]:
+        """The pairs of bodies checked against each other, as indices into :meth:`moving_bodies`
+        (-1: the static base)."""
+        moving = {id(b): k for k, b in enumerate(b for b in self._links if b.name not in self._static_links)}
+        pairs = [(moving.get(id(self._links[a]), -1), moving.get(id(self._links[b]), -1))
+                 for a, b in zip(self._pair_a, self._pair_b)]
+        if self._held is not None:
+            pairs += [(len(moving), moving.get(id(b), -1)) for b in self._links if b.name not in self._gripper_links]
+        return pairs
+
+    def clearances(self, link_poses: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Lower bounds (m) of the distances at ``link_poses``: of each moving body to the fixtures and
+        objects, and between the bodies of each of :meth:`self_pairs` (0 where they touch); and
+        each moving body's centre (the centre of its bounding sphere).
+
+        The distances to the world are bounds from the bodies' bounding spheres and the obstacles'
+        boxes (no query); :meth:`refine` makes one body's exact. Between the bodies, a pair whose
+        bounding spheres are apart is bounded by the gap between the spheres, the rest are exact
+        distances (fcl).
+        """
+        moving = self._place(link_poses)
+        centres = np.array([b.obj.getTranslation() for b in moving])
+        radii = np.array([b.radius for b in moving])
+        obstacles, box_centres, rotations, halves = self._obstacle_boxes()
+        local = np.einsum("boj,oji->boi", centres[:, None] - box_centres[None], rotations)  # in each box's frame
+        outside = np.maximum(np.abs(local) - halves[None], 0.0)
+        self._bounds = np.linalg.norm(outside, axis=2) - radii[:, None]  # (bodies, obstacles)
+        self._moving, self._obstacles = moving, obstacles
+        world = np.maximum(self._bounds.min(axis=1, initial=np.inf), 0.0)
+        gap = np.linalg.norm(self._centres[self._pair_a] - self._centres[self._pair_b], axis=1)
+        bound = gap - self._radii[self._pair_a] - self._radii[self._pair_b]
+        pairs = [(self._links[a], self._links[b]) for a, b in zip(self._pair_a, self._pair_b)]
+        if self._held is not None:
+            held = self._objects[self._held]
+            others = [b for b in self._links if b.name not in self._gripper_links]
+            centre = held.obj.getTranslation()
+            bound = np.concatenate([bound, [np.linalg.norm(centre - self._centres[self._links.index(b)])
+                                            - held.radius - b.radius for b in others]])
+            pairs += [(held, b) for b in others]
+        own = np.empty(len(pairs))
+        request = fcl.DistanceRequest()
+        for k, (a, b) in enumerate(pairs):
+            own[k] = bound[k] if bound[k] > 0.0 else max(0.0, fcl.distance(a.obj, b.obj, request, fcl.DistanceResult()))
+        return world, own, centres
+
+    def refine(self, body: int) -> float:
+        """The exact distance (m, 0 when touching) of moving body ``body`` (an index into
+        :meth:`moving_bodies`) to the world, at the poses of the last :meth:`clearances`: the
+        obstacles are queried nearest bound first, until the next bound is past the nearest found."""
+        bounds = self._bounds[body]
+        request, result = fcl.DistanceRequest(), fcl.DistanceResult()
+        nearest = np.inf
+        for o in np.argsort(bounds):
+            if bounds[o] >= nearest:
+                break
+            nearest = min(nearest, fcl.distance(self._moving[body].obj, self._obstacles[o].obj, request, result))
+            if nearest <= 0.0:
+                return 0.0
+        return float(nearest)
+
+    def _obstacle_boxes(self) -> tuple[list[_Body], np.ndarray, np.ndarray, np.ndarray]:
+        """The fixtures and the objects not held, with their boxes' centres, rotations and half
+        extents in the world."""
+        if self._boxes is None:
+            bodies = list(self._fixtures.values()) + [b for n, b in self._objects.items() if n != self._held]
+            rotations = np.array([b.obj.getRotation() for b in bodies]).reshape(-1, 3, 3)
+            centres = np.array([b.obj.getTranslation() + b.obj.getRotation() @ b.box[0] for b in bodies]).reshape(-1, 3)
+            self._boxes = (bodies, centres, rotations, np.array([b.box[1] for b in bodies]).reshape(-1, 3))
+        return self._boxes
 
     def _self_contacts(self, first_only: bool) -> list[Contact]:
         found = []

@@ -201,8 +201,9 @@ def test_bench_motion_json(capsys):
     assert result["ik_step_us_median"] > 0
     for row in result["scenes"].values():
         assert {"success_rate", "plan_ms_median", "plan_ms_p90", "plan_ms_p99", "final_pos_err_mm_median",
-                "final_rot_err_deg_median", "collision_fraction"} <= set(row)
+                "final_rot_err_deg_median", "collision_fraction", "approach_rejections"} <= set(row)
         assert row["collision_fraction"] in (0.0, None)
+        assert row["approach_rejections"] == 0  # planned paths pass validation
         assert row["executed_rate"] is None or 0.0 <= row["executed_rate"] <= 1.0
         assert isinstance(row["skill_failures"], list) and "skill_plan_ms_median" in row
 
@@ -218,39 +219,3 @@ def test_held_object_is_carried_by_the_checker(robot, catalogue):
     holding = MotionChecker(robot, CollisionMap((box,)), 0.07, held=(catalogue["glass_bottle"], T_tool_object))
     assert not holding.valid(q)
     assert holding.contacts(q)[0].body_a == "held"
-
-
-class _BandChecker:
-    """A stand-in checker: the states with joint 1 in a 6 mrad band are invalid, a wall thinner
-    than the planner's 0.05 rad edge steps."""
-
-    carry_tilt = None
-
-    def __init__(self, robot, band):
-        self.robot, self.band, self.checks = robot, band, 0
-
-    def _hit(self, q) -> bool:
-        return self.band[0] < q[0] < self.band[1]
-
-    def contacts(self, q, first_only=True):
-        self.checks += 1
-        return ["wall"] if self._hit(q) else []
-
-    def valid(self, q) -> bool:
-        self.checks += 1
-        return not self._hit(q)
-
-    def first_invalid(self, Q):
-        hits = [k for k, q in enumerate(Q) if self.valid(q) is False]
-        return hits[0] if hits else None
-
-
-def test_a_straight_path_through_a_wall_thinner_than_the_edge_steps_is_not_taken(robot):
-    q0 = robot.named("retract")
-    q1 = q0 + [0.4, 0, 0, 0, 0, 0, 0]
-    # coarse states every 0.4 / 9 = 0.044 rad: the band lies between the 3rd and 4th
-    band = (q0[0] + 0.100, q0[0] + 0.106)  # wider than the validation's 4 mrad (5 mm at 1.2 m)
-    checker = _BandChecker(robot, band)
-    result = plan_joint_path(checker, q0, q1, GlobalPlannerConfig(time_budget_s=1.0))
-    # joint 1 must cross the band to get there: no path, where the straight one was taken before
-    assert not result.ok

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from delta_bt import geometry as geo
-from delta_bt.skills.grasping import CLEARANCE, WIDE_CLEARANCE, at_grasp_band, grasp, grasp_sides, openings
+from delta_bt.skills.grasping import CLEARANCE, WIDE_CLEARANCE, at_grasp_band, grasp, grasp_sides, openings, pitched
 from delta_bt.skills.shaping import PerturbationSchedule
 
 # A side grasp in the object frame: tool z (approach) along the object's x, closing along its y,
@@ -65,6 +65,32 @@ def test_a_grasp_ends_on_its_pose_after_a_straight_entry_along_the_tool_axis():
     for T in line:  # on the grasp's approach axis, as oriented at the end
         np.testing.assert_allclose(T[1:3, 3], final[1:3, 3], atol=1e-9)
         np.testing.assert_allclose(T[:3, :3], R_GRASP, atol=1e-9)
+
+
+def test_a_pitched_grasp_closes_at_the_same_point_level_with_the_hand_above():
+    tilted = pitched(DEMO, np.radians(30.0))
+    final = tilted[-1]
+    np.testing.assert_allclose(final[:3, 3], DEMO[-1, :3, 3], atol=1e-12)  # the same grasp point
+    np.testing.assert_allclose(final[:3, 1], [0.0, 1.0, 0.0], atol=1e-12)  # closing axis still level
+    np.testing.assert_allclose(final[:3, 2], [np.cos(np.radians(30.0)), 0.0, -0.5], atol=1e-12)  # descends 30 deg
+    # the demonstration's start, 20 cm back along the approach, is now 10 cm above the grasp
+    np.testing.assert_allclose(tilted[0, :3, 3], [-0.2 * np.cos(np.radians(30.0)), 0.0, 0.08 + 0.1], atol=1e-12)
+
+
+def test_pitched_grasps_come_after_every_level_one_each_facing_the_base():
+    T_base_obj = geo.transform(t=(0.6, 0.0, 0.0))
+    current = geo.transform(R_GRASP, (0.3, 0.0, 0.3))
+    out = list(grasp(T_base_obj, DEMO, current, ONE_STEP, FixedCorridor(0.0), turns=(np.pi / 2,),
+                     pitches=(np.radians(20.0), np.radians(40.0))))
+    assert len(out) == 7 + 1 + 2
+    level = [c.waypoints[-1][2, 2] for c in out[:8]]
+    np.testing.assert_allclose(level, 0.0, atol=1e-9)
+    for c, angle in zip(out[8:], (20.0, 40.0)):
+        final = c.waypoints[-1]
+        np.testing.assert_allclose(final[:3, 2], [np.cos(np.radians(angle)), 0.0, -np.sin(np.radians(angle))],
+                                   atol=1e-9)  # along the ray from the base, descending
+        np.testing.assert_allclose(final[:3, 3], [0.6, 0.005, 0.08], atol=1e-9)  # centred, unperturbed
+        assert c.offset == (0.0, 0.0, 0.0, 0.0)
 
 
 STROKE = 0.106  # the Kinova Gen3's RH-P12-RN gripper (config/robots/kinova_gen3/robot.yaml)

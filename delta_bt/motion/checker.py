@@ -8,7 +8,7 @@ import numpy as np
 
 from delta_bt import geometry as geo
 from delta_bt.motion.kinematics import PlacoKinematics
-from delta_bt.motion.swept import motion_bounds, pair_masks, probes, reach_bounds, safe_step, travel_step
+from delta_bt.motion.swept import motion_bounds, pair_masks, pair_steps, probes, reach_bounds, travel_step
 from delta_bt.types import Contact
 from delta_bt.world.collision import CollisionWorld
 from delta_bt.world.collision_map import CollisionMap
@@ -142,13 +142,16 @@ class MotionChecker:
         W, V = motion_bounds(centres, self._radii, origins, axes, self._reach, delta)
         tilt_rate = float(np.abs(delta).sum()) if self.carry_tilt is not None else 0.0
         linear, quadratic = W.sum(axis=1), V.sum(axis=1)
+        steps = travel_step(world, linear, quadratic)
         exact = np.zeros(len(world), dtype=bool)
         while len(world):  # the world's distance made exact for the body that limits the step, until it stays it
-            body = int(np.argmin(travel_step(world, linear, quadratic)))
+            body = int(np.argmin(steps))
             if exact[body]:
                 break
             world[body], exact[body] = self.world.refine(body), True
-        step = safe_step(world, own, W, V, self._pairs, self._masks, margin, tilt_rate)
+            steps[body] = travel_step(world[body:body + 1], linear[body:body + 1], quadratic[body:body + 1])[0]
+        step = min(steps.min(initial=np.inf), pair_steps(own, W, V, self._pairs, self._masks).min(initial=np.inf),
+                   margin / tilt_rate if tilt_rate > 0 else np.inf)
         if step <= 0 and self.world.robot_contacts(poses):
             return None
         return step

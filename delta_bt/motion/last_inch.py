@@ -3,9 +3,11 @@
 A skill's policy (:mod:`delta_bt.skills.grasping`, :mod:`delta_bt.skills.shaping`) shapes the
 demonstration into candidate tool waypoints for the object at its estimated pose, perturbed and
 turned in the order they are to be tried. For each candidate in turn: solve IK for its first
-waypoint (nearest the current configuration), plan a collision-free joint path there with OMPL
-(stage 1), follow the waypoints with placo's QP IK (stage 2), time both and validate both. The
-first candidate whose stages all succeed is the plan; every failed attempt keeps its reason.
+waypoint (nearest the current configuration), follow the waypoints from there with placo's QP IK
+(stage 2, the last inch), time and validate them, then plan a collision-free joint path to that
+first waypoint with OMPL (stage 1), time and validate it: the last inch first, as it fails more
+often and costs less. The first candidate whose stages all succeed is the plan; every failed
+attempt keeps its reason.
 Nothing that fails validation is returned as executable.
 """
 
@@ -150,6 +152,18 @@ class LastInchPlanner:
             except IKError as exc:
                 attempts.append(Attempt(offset, "ik", str(exc)))
                 continue
+            # The last inch first: it fails more often than the way to its start, and costs less.
+            tracked = self.tracker.track(waypoints, q_start, self.width, cancel=self.cancel)
+            if not tracked.ok:
+                attempts.append(Attempt(offset, "tracking", tracked.reason))
+                continue
+            follow = time_parameterize(simplify_path(np.vstack([q_start, tracked.positions]), FOLLOW_SIMPLIFY),
+                                       self.robot.velocity_limits, velocity_fraction=0.5)
+            problems = validate(follow, self.follow_checker, q_start)
+            if problems:
+                attempts.append(Attempt(offset, "validate follow", "; ".join(p.detail for p in problems),
+                                        _collision(problems)))
+                continue
             path = None
             if clear_now and self.transit.valid(q_start):  # with the margin where it finds a way, else exactly
                 path = plan_joint_path(self.transit, q_current, q_start, self.global_config, cancel=self.cancel)
@@ -164,17 +178,6 @@ class LastInchPlanner:
             problems = validate(approach, self.checker, q_current)
             if problems:
                 attempts.append(Attempt(offset, "validate approach", "; ".join(p.detail for p in problems),
-                                        _collision(problems)))
-                continue
-            tracked = self.tracker.track(waypoints, q_start, self.width, cancel=self.cancel)
-            if not tracked.ok:
-                attempts.append(Attempt(offset, "tracking", tracked.reason))
-                continue
-            follow = time_parameterize(simplify_path(np.vstack([q_start, tracked.positions]), FOLLOW_SIMPLIFY),
-                                       self.robot.velocity_limits, velocity_fraction=0.5)
-            problems = validate(follow, self.follow_checker, q_start)
-            if problems:
-                attempts.append(Attempt(offset, "validate follow", "; ".join(p.detail for p in problems),
                                         _collision(problems)))
                 continue
             attempts.append(Attempt(offset, "ok", ""))

@@ -91,30 +91,21 @@ def travel_step(clearance: np.ndarray, linear: np.ndarray, quadratic: np.ndarray
         return np.where(root > 0, 2.0 * clearance / np.where(root > 0, root, 1.0), np.inf)
 
 
-def safe_step(world: np.ndarray, own: np.ndarray, W: np.ndarray, V: np.ndarray, pairs: np.ndarray,
-              masks: tuple[np.ndarray, np.ndarray], tilt_margin: float = np.inf, tilt_rate: float = 0.0) -> float:
-    """How far (in the segment's parameter) the arm may move from a state before anything can touch.
+def pair_steps(own: np.ndarray, W: np.ndarray, V: np.ndarray, pairs: np.ndarray,
+               masks: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """For each self pair, how far (in the segment's parameter) the arm may move before its two
+    bodies can touch.
 
     Args:
-        world: each body's clearance (m) to the world; ``own``: each self pair's clearance (m).
+        own: each pair's clearance (m).
         W, V: :func:`motion_bounds` at the state.
-        pairs: (P, 2) body indices of the self pairs (-1: a body that never moves); ``masks``:
-            their :func:`pair_masks`.
-        tilt_margin: how much more (rad) a held container may tilt; ``tilt_rate``: its largest
-            tilt change per unit of the parameter.
+        pairs: (P, 2) body indices (-1: a body that never moves); ``masks``: their :func:`pair_masks`.
     """
-    steps = [np.inf]
-    if len(world):
-        steps.append(float(travel_step(world, W.sum(axis=1), V.sum(axis=1)).min()))
-    if len(own):
-        W0, V0 = (np.vstack([M, np.zeros((1, M.shape[1]))]) for M in (W, V))  # -1: the static base
-        first, second = masks
-        linear = (W0[pairs[:, 0]] * first).sum(axis=1) + (W0[pairs[:, 1]] * second).sum(axis=1)
-        quadratic = (V0[pairs[:, 0]] * first).sum(axis=1) + (V0[pairs[:, 1]] * second).sum(axis=1)
-        steps.append(float(travel_step(own, linear, quadratic).min()))
-    if tilt_rate > 0:
-        steps.append(tilt_margin / tilt_rate)
-    return min(steps)
+    W0, V0 = (np.vstack([M, np.zeros((1, M.shape[1]))]) for M in (W, V))  # -1: the static base
+    first, second = masks
+    linear = (W0[pairs[:, 0]] * first).sum(axis=1) + (W0[pairs[:, 1]] * second).sum(axis=1)
+    quadratic = (V0[pairs[:, 0]] * first).sum(axis=1) + (V0[pairs[:, 1]] * second).sum(axis=1)
+    return travel_step(own, linear, quadratic)
 
 
 def probes(span: float, spacing: float) -> list[float]:

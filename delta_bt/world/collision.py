@@ -47,6 +47,30 @@ class _Body:
     radius: float = 0.0  # bounding-sphere radius about the shape's origin (m)
     #: A box holding the shape, in the shape's frame: (centre, half extents), m.
     box: tuple[np.ndarray, np.ndarray] = (np.zeros(3), np.zeros(3))
+    #: For a mesh, that box as a primitive: a distance to it is a cheap lower bound of the mesh's.
+    proxy: fcl.CollisionObject | None = None
+
+    def pose(self, T_world_shape: np.ndarray) -> None:
+        """Place the shape (and its proxy box) at ``T_world_shape``."""
+        self.obj.setTransform(_transform(T_world_shape))
+        if self.proxy is not None:
+            self.proxy.setTransform(_transform(T_world_shape @ _translation(self.box[0])))
+
+
+def _translation(t: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = t
+    return T
+
+
+def _distance(a: _Body, b: _Body, request: fcl.DistanceRequest) -> float:
+    """The distance (m, 0 when touching) between two bodies; a mesh's proxy box first, the mesh itself
+    only where the box touches."""
+    if a.proxy is not None or b.proxy is not None:
+        bound = fcl.distance(a.proxy or a.obj, b.proxy or b.obj, request, fcl.DistanceResult())
+        if bound > 0.0:
+            return float(bound)
+    return max(0.0, float(fcl.distance(a.obj, b.obj, request, fcl.DistanceResult())))
 
 
 def _half_extents(kind: str, dims: tuple[float, ...]) -> np.ndarray:
@@ -103,6 +127,10 @@ class CollisionWorld:
         self._pair_a = np.array([i for i, _ in pairs], dtype=int)
         self._pair_b = np.array([j for _, j in pairs], dtype=int)
         self._radii = np.array([b.radius for b in self._links])
+        self._link_pairs = [(self._links[a], self._links[b]) for a, b in zip(self._pair_a, self._pair_b)]
+        self._moving_links = np.array([k for k, b in enumerate(self._links) if b.name not in self._static_links], int)
+        # the links a held object is checked against (not the gripper's, which hold it)
+        self._below_gripper = np.array([k for k, b in enumerate(self._links) if b.name not in self._gripper_links], int)
         self._centres = np.zeros((len(self._links), 3))
         self._held: str | None = None
         self._T_tool_held = np.eye(4)
@@ -115,8 +143,10 @@ class CollisionWorld:
                     box: tuple[np.ndarray, np.ndarray] = (np.zeros(3), np.zeros(3))) -> _Body:
         self._names[id(geometry)] = name
         self._geometries.append(geometry)  # keep each geometry alive and its id unique
-        return _Body(name, fcl.CollisionObject(geometry, _transform(T_world)),
-                     np.eye(4) if T_offset is None else T_offset, radius, box)
+        body = _Body(name, fcl.CollisionObject(geometry), np.eye(4) if T_offset is None else T_offset, radius, box,
+                     fcl.CollisionObject(fcl.Box(*(2 * box[1]))) if isinstance(geometry, fcl.BVHModel) else None)
+        body.pose(T_world)
+        return body
 
     @staticmethod
     def _bvh(model: ObjectModel) -> fcl.BVHModel:
@@ -135,7 +165,7 @@ class CollisionWorld:
     def set_object_pose(self, name: str, T_world_object: np.ndarray) -> None:
         """Move object ``name`` (its canonical frame) to ``T_world_object``."""
         body = self._objects[name]
-        body.obj.setTransform(_transform(T_world_object @ body.T_offset))
+        body.pose(T_world_object @ body.T_offset)
         self._boxes = None
         if name != self._held:
             self._world.update(body.obj)
@@ -198,7 +228,7 @@ class CollisionWorld:
         if self._held is not None:
             held = self._objects[self._held]
             T_world_object = link_poses[self.robot.config.tool_frame] @ self._T_tool_held
-            held.obj.setTransform(_transform(T_world_object @ held.T_offset))
+            held.pose(T_world_object @ held.T_offset)
             moving.append(held)
         return moving
 
@@ -232,8 +262,12 @@ class CollisionWorld:
         distances (fcl).
         """
         moving = self._place(link_poses)
-        centres = np.array([b.obj.getTranslation() for b in moving])
-        radii = np.array([b.radius for b in moving])
+        held = self._objects[self._held] if self._held is not None else None
+        centres = self._centres[self._moving_links]
+        radii = self._radii[self._moving_links]
+        if held is not None:
+            centres = np.vstack([centres, held.obj.getTranslation()])
+            radii = np.append(radii, held.radius)
         obstacles, box_centres, rotations, halves = self._obstacle_boxes()
         local = np.einsum("boj,oji->boi", centres[:, None] - box_centres[None], rotations)  # in each box's frame
         outside = np.maximum(np.abs(local) - halves[None], 0.0)
@@ -242,18 +276,16 @@ class CollisionWorld:
         world = np.maximum(self._bounds.min(axis=1, initial=np.inf), 0.0)
         gap = np.linalg.norm(self._centres[self._pair_a] - self._centres[self._pair_b], axis=1)
         bound = gap - self._radii[self._pair_a] - self._radii[self._pair_b]
-        pairs = [(self._links[a], self._links[b]) for a, b in zip(self._pair_a, self._pair_b)]
-        if self._held is not None:
-            held = self._objects[self._held]
-            others = [b for b in self._links if b.name not in self._gripper_links]
-            centre = held.obj.getTranslation()
-            bound = np.concatenate([bound, [np.linalg.norm(centre - self._centres[self._links.index(b)])
-                                            - held.radius - b.radius for b in others]])
-            pairs += [(held, b) for b in others]
+        pairs = self._link_pairs
+        if held is not None:
+            others = self._below_gripper
+            bound = np.concatenate([bound, np.linalg.norm(self._centres[others] - centres[-1], axis=1)
+                                    - held.radius - self._radii[others]])
+            pairs = pairs + [(held, self._links[k]) for k in others]
         own = np.empty(len(pairs))
         request = fcl.DistanceRequest()
         for k, (a, b) in enumerate(pairs):
-            own[k] = bound[k] if bound[k] > 0.0 else max(0.0, fcl.distance(a.obj, b.obj, request, fcl.DistanceResult()))
+            own[k] = bound[k] if bound[k] > 0.0 else _distance(a, b, request)
         return world, own, centres
 
     def refine(self, body: int) -> float:
@@ -261,12 +293,12 @@ class CollisionWorld:
         :meth:`moving_bodies`) to the world, at the poses of the last :meth:`clearances`: the
         obstacles are queried nearest bound first, until the next bound is past the nearest found."""
         bounds = self._bounds[body]
-        request, result = fcl.DistanceRequest(), fcl.DistanceResult()
+        request = fcl.DistanceRequest()
         nearest = np.inf
         for o in np.argsort(bounds):
             if bounds[o] >= nearest:
                 break
-            nearest = min(nearest, fcl.distance(self._moving[body].obj, self._obstacles[o].obj, request, result))
+            nearest = min(nearest, _distance(self._moving[body], self._obstacles[o], request))
             if nearest <= 0.0:
                 return 0.0
         return float(nearest)

@@ -8,7 +8,7 @@ from helpers import SCENES
 from delta_bt import geometry as geo
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
-from delta_bt.motion.swept import motion_bounds, pair_masks, probes, reach_bounds, safe_step, travel_step
+from delta_bt.motion.swept import motion_bounds, pair_masks, pair_steps, probes, reach_bounds, travel_step
 from delta_bt.sim.cloud import object_cloud
 from delta_bt.world.collision_map import CollisionMap, build_map
 from delta_bt.world.robot_model import RobotModel
@@ -79,9 +79,10 @@ def test_a_pair_moves_only_by_the_joints_between_its_bodies(two_links):
     assert first[1].tolist() == [True, True] and second[1].tolist() == [False, False]
     W = np.array([[0.03, 0.0], [0.055, 0.05]])
     V = np.zeros_like(W)
-    # 2 cm between box and sphere, closing at 0.05 m per unit at most: 0.4 of the segment
-    assert safe_step(np.array([1.0, 1.0]), np.array([0.02, 1.0]), W, V, np.array([[0, 1], [1, -1]]),
-                     (first, second)) == pytest.approx(0.4)
+    # 2 cm between box and sphere, closing at 0.05 m per unit at most: 0.4 of the segment; 1 m from
+    # the base, the sphere moving 0.105 m per unit
+    steps = pair_steps(np.array([0.02, 1.0]), W, V, np.array([[0, 1], [1, -1]]), (first, second))
+    assert steps == pytest.approx([0.4, 1.0 / 0.105])
 
 
 def test_probes_take_the_middle_first_then_the_halves():
@@ -114,11 +115,17 @@ def _dense_free(checker, a, b, step=0.001 / 1.2):
     return checker.first_invalid(a + np.linspace(0.0, 1.0, count)[:, None] * (b - a)) is None
 
 
-@pytest.mark.parametrize("scene_name", ["tight_shelf", "grocery_stocking"])
-def test_certified_segments_agree_with_a_dense_check(robot, scene_name):
+@pytest.mark.parametrize(("scene_name", "holding"), [("tight_shelf", False), ("grocery_stocking", False),
+                                                     ("grocery_stocking", True)])
+def test_certified_segments_agree_with_a_dense_check(robot, catalogue, scene_name, holding):
     scene = load_scene(SCENES / f"{scene_name}.yaml", 3)
-    checker = MotionChecker(robot, build_map(object_cloud(scene.objects, seed=3), 0.02, tuple(scene.fixtures.values())),
-                            0.08)
+    cmap = build_map(object_cloud(scene.objects, seed=3), 0.02, tuple(scene.fixtures.values()))
+    tool = robot.tool_pose(robot.named("home"))
+    T_tool_object = geo.invert(tool) @ geo.transform(t=tool[:3, 3] - [0.0, 0.0, 0.2])  # a bottle held upright
+    # holding a mesh: its distances start from its box (a cheap lower bound), the mesh's only where the box touches
+    checker = MotionChecker(robot, cmap, 0.08, held=(catalogue["glass_bottle"], T_tool_object) if holding else None,
+                            target=(catalogue["cola_bottle"], scene.objects[next(iter(scene.objects))].T_world_object)
+                            if holding else None)
     rng = np.random.default_rng(7)
     home, tried, blocked = robot.named("home"), 0, 0
     while tried < 12:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import fcl
 import numpy as np
 
+from delta_bt import geometry as geo
 from delta_bt.types import Contact
 from delta_bt.world.objects import ObjectModel
 from delta_bt.world.robot_config import Robot
@@ -54,13 +55,7 @@ class _Body:
         """Place the shape (and its proxy box) at ``T_world_shape``."""
         self.obj.setTransform(_transform(T_world_shape))
         if self.proxy is not None:
-            self.proxy.setTransform(_transform(T_world_shape @ _translation(self.box[0])))
-
-
-def _translation(t: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = t
-    return T
+            self.proxy.setTransform(_transform(T_world_shape @ geo.transform(t=self.box[0])))
 
 
 def _distance(a: _Body, b: _Body, request: fcl.DistanceRequest) -> float:
@@ -235,7 +230,7 @@ class CollisionWorld:
     def moving_bodies(self) -> list[tuple[str, np.ndarray, float]]:
         """(link, ``T_link_shape``, bounding radius in m) of each body that moves with the arm, in
         the order :meth:`clearances` reports them; a held object's link is the tool frame."""
-        bodies = [(b.name, b.T_offset, b.radius) for b in self._links if b.name not in self._static_links]
+        bodies = [(self._links[k].name, self._links[k].T_offset, self._links[k].radius) for k in self._moving_links]
         if self._held is not None:
             held = self._objects[self._held]
             bodies.append((self.robot.config.tool_frame, self._T_tool_held @ held.T_offset, held.radius))
@@ -243,12 +238,11 @@ class CollisionWorld:
 
     def self_pairs(self) -> list[tuple[int, int]]:
         """The pairs of bodies checked against each other, as indices into :meth:`moving_bodies`
-        (-1: the static base)."""
-        moving = {id(b): k for k, b in enumerate(b for b in self._links if b.name not in self._static_links)}
-        pairs = [(moving.get(id(self._links[a]), -1), moving.get(id(self._links[b]), -1))
-                 for a, b in zip(self._pair_a, self._pair_b)]
+        (-1: the static base), in the order :meth:`clearances` reports them."""
+        moving = {int(k): i for i, k in enumerate(self._moving_links)}  # link shape -> moving body
+        pairs = [(moving.get(int(a), -1), moving.get(int(b), -1)) for a, b in zip(self._pair_a, self._pair_b)]
         if self._held is not None:
-            pairs += [(len(moving), moving.get(id(b), -1)) for b in self._links if b.name not in self._gripper_links]
+            pairs += [(len(moving), moving.get(int(k), -1)) for k in self._below_gripper]
         return pairs
 
     def clearances(self, link_poses: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -321,7 +315,7 @@ class CollisionWorld:
         pairs = [(self._links[self._pair_a[k]], self._links[self._pair_b[k]]) for k in near]
         if self._held is not None:
             held = self._objects[self._held]
-            pairs += [(held, b) for b in self._links if b.name not in self._gripper_links]
+            pairs += [(held, self._links[k]) for k in self._below_gripper]
         for a, b in pairs:
             contact = self._collide(a, b)
             if contact is not None:

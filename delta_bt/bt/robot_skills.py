@@ -43,9 +43,10 @@ from delta_bt.bt.robot_view import RobotView
 from delta_bt.bt.skill_table import SKILLS
 from delta_bt.cancel import CancelToken
 from delta_bt.errors import CancelledError
-from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.checker import MotionChecker, StateChecks
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
+from delta_bt.motion.margins import transit_checker
 from delta_bt.motion.paths import tool_line
 from delta_bt.motion.timing import time_parameterize
 from delta_bt.motion.validate import validate
@@ -152,6 +153,14 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
             return (exact,)
         return MotionChecker(self.robot, cmap, width, self._held(TRANSIT_MARGIN), carry_tilt=tilt), exact
 
+    def _keep(self, without: str | None, ends) -> StateChecks | None:
+        """Holding an object, the check that keeps it :data:`TRANSIT_MARGIN` clear of everything
+        but what one of ``ends`` lies nearer (:func:`delta_bt.motion.margins.transit_checker`)."""
+        if self.memory.held is None:
+            return None
+        return transit_checker(self.robot, self._map(without), self.arm.gripper_width(), self._held(),
+                               self._held(TRANSIT_MARGIN), ends, carry_tilt=self._carry_tilt())
+
     def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None,
                  seed: np.ndarray | None = None) -> tuple[bool, str]:
         """Plan to the tool pose ``T_tool`` and move there (validated with the exact checker); the
@@ -171,7 +180,9 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
             except IKError as exc:
                 why = str(exc)
                 continue
-            path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel)
+            keep = self._keep(without, (q, goal)) if checker is checkers[-1] else None
+            path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel,
+                                   keep=keep)
             if path.ok:
                 return self._run(time_parameterize(path.path, self.robot.velocity_limits), checkers[-1], what)
             why = path.reason
@@ -231,9 +242,11 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
             return self._move_to(upright_tool(self.robot.tool_pose(q_home), self.memory.T_tool_held), "initpose",
                                  seed=q_home)
         checkers = self._checkers()
+        q, q_home = self.arm.joint_positions(), self.robot.named("home")
         for checker in checkers:
-            path = plan_joint_path(checker, self.arm.joint_positions(), self.robot.named("home"),
-                                   GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel)
+            keep = self._keep(None, (q, q_home)) if checker is checkers[-1] else None
+            path = plan_joint_path(checker, q, q_home, GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel,
+                                   keep=keep)
             if path.ok:
                 break
         checker = checkers[-1]

@@ -28,7 +28,67 @@ PROBE = 0.25
 TARGET = "target"
 
 
-class MotionChecker:
+class StateChecks:
+    """Joint-limit, single-state and straight-motion checks, from a subclass's checks at the
+    link poses of one state: ``_valid_at(poses)`` and ``_step_at(poses, delta)`` (how far along
+    ``delta``, in its fraction, the arm moves from there before anything can touch; None where
+    the state itself is invalid). Subclasses set ``robot``, ``width`` and ``kinematics``."""
+
+    robot: Robot
+    width: float
+    kinematics: PlacoKinematics
+
+    def _valid_at(self, poses: dict[str, np.ndarray]) -> bool:
+        raise NotImplementedError
+
+    def _step_at(self, poses: dict[str, np.ndarray], delta: np.ndarray) -> float | None:
+        raise NotImplementedError
+
+    def valid(self, q: np.ndarray) -> bool:
+        """Within the joint limits, the held container within its carry tilt, and collision-free."""
+        if not self.robot.within_limits(q):
+            return False
+        return self._valid_at(self.kinematics.link_poses(q, self.width))
+
+    def first_invalid(self, Q: np.ndarray) -> int | None:
+        """Index of the first invalid row of ``Q`` (N, dof)."""
+        for k in range(len(Q)):
+            if not self.valid(Q[k]):
+                return k
+        return None
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether every configuration on the straight joint line from ``a`` to ``b`` (rad) is valid.
+
+        Conservative advancement (:mod:`delta_bt.motion.swept`) from both ends in turn: each
+        checked state's clearances certify the stretch beyond it; where they certify less than the
+        discrete resolution (``RESOLUTION`` of the farthest point's travel), the next state is
+        that far on, as validation checks them. Valid when the two fronts meet.
+        """
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if not (self.robot.within_limits(a) and self.robot.within_limits(b)):
+            return False  # the limits are a box: the segment is within them when its ends are
+        delta = b - a
+        span = float(np.abs(delta).max())
+        fine = RESOLUTION / REACH / span if span > 0 else 1.0
+        for f in probes(span, PROBE):
+            if not self.valid(a + f * delta):
+                return False
+        low, high, forward = 0.0, 1.0, True
+        while low < high:
+            q = a + (low if forward else high) * delta
+            step = self._step_at(self.kinematics.link_poses(q, self.width), delta)
+            if step is None:
+                return False
+            if forward:
+                low += max(step, fine)
+            else:
+                high -= max(step, fine)
+            forward = not forward
+        return True
+
+
+class MotionChecker(StateChecks):
     """Checks arm configurations (rad) against a collision map.
 
     Args:
@@ -81,55 +141,12 @@ class MotionChecker:
             return 0.0
         return geo.tilt_angle((poses[self.robot.config.tool_frame] @ self.held[1])[:3, :3])
 
-    def valid(self, q: np.ndarray) -> bool:
-        """Within the joint limits, the held container within its carry tilt, and collision-free."""
-        if not self.robot.within_limits(q):
-            return False
-        poses = self.kinematics.link_poses(q, self.width)
+    def _valid_at(self, poses: dict[str, np.ndarray]) -> bool:
         if self.carry_tilt is not None and self._tilt(poses) > self.carry_tilt:
             return False
         return not self._contacts(poses)
 
-    def first_invalid(self, Q: np.ndarray) -> int | None:
-        """Index of the first invalid row of ``Q`` (N, dof)."""
-        for k in range(len(Q)):
-            if not self.valid(Q[k]):
-                return k
-        return None
-
-    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """Whether every configuration on the straight joint line from ``a`` to ``b`` (rad) is valid.
-
-        Conservative advancement (:mod:`delta_bt.motion.swept`) from both ends in turn: each
-        checked state's clearances certify the stretch beyond it; where they certify less than the
-        discrete resolution (``RESOLUTION`` of the farthest point's travel), the next state is
-        that far on, as validation checks them. Valid when the two fronts meet.
-        """
-        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        if not (self.robot.within_limits(a) and self.robot.within_limits(b)):
-            return False  # the limits are a box: the segment is within them when its ends are
-        delta = b - a
-        span = float(np.abs(delta).max())
-        fine = RESOLUTION / REACH / span if span > 0 else 1.0
-        for f in probes(span, PROBE):
-            if not self.valid(a + f * delta):
-                return False
-        low, high, forward = 0.0, 1.0, True
-        while low < high:
-            step = self._free_step(a + (low if forward else high) * delta, delta)
-            if step is None:
-                return False
-            if forward:
-                low += max(step, fine)
-            else:
-                high -= max(step, fine)
-            forward = not forward
-        return True
-
-    def _free_step(self, q: np.ndarray, delta: np.ndarray) -> float | None:
-        """How far along ``delta`` (in its fraction) the arm moves from ``q`` before anything can
-        touch; None when ``q`` itself is invalid."""
-        poses = self.kinematics.link_poses(q, self.width)
+    def _step_at(self, poses: dict[str, np.ndarray], delta: np.ndarray) -> float | None:
         margin = np.inf
         if self.carry_tilt is not None:
             margin = self.carry_tilt - self._tilt(poses)

@@ -3,16 +3,22 @@ demonstration-based trajectory, avoiding the collision map.
 
 RRTConnect by default (any planner of ``PLANNERS``), path simplification, then the trapezoidal
 time parameterisation of :mod:`delta_bt.motion.timing`. Every motion OMPL tries between two
-states, and every shortcut, is checked whole by :meth:`MotionChecker.segment_free` (conservative
-advancement, :mod:`delta_bt.motion.swept`): a path found is collision-free between its states
-too, so validation, which checks the timed trajectory every 5 mm, passes it. A plan runs in the
-skill's thread; its cancel token (:mod:`delta_bt.cancel`) ends OMPL's solve through its
-termination condition, so a halted skill stops planning at once.
+states, and every shortcut, is checked whole by
+:meth:`delta_bt.motion.checker.StateChecks.segment_free` (conservative advancement,
+:mod:`delta_bt.motion.swept`): a path found is collision-free between its states too, so
+validation, which checks the timed trajectory every 5 mm, passes it. A plan runs in the skill's
+thread; its cancel token (:mod:`delta_bt.cancel`) ends OMPL's solve through its termination
+condition, so a halted skill stops planning at once.
+
+Holding an object, a plan is asked to keep the object's safety margin too (``keep``,
+:mod:`delta_bt.motion.margins`): the robot knows where the object sits in the hand only to a few
+millimetres, and an exact path may graze a shelf's side with it.
 """
 
 from __future__ import annotations
 
 import functools
+import itertools
 import time
 from dataclasses import dataclass
 
@@ -20,7 +26,7 @@ import numpy as np
 
 from delta_bt.cancel import CancelToken, check
 from delta_bt.errors import UnknownNameError
-from delta_bt.motion.checker import MotionChecker
+from delta_bt.motion.checker import StateChecks
 
 
 def _planners() -> dict:
@@ -44,6 +50,8 @@ class GlobalPlannerConfig:
             times the solve here).
         seed: OMPL's random seed (set once per process, before its first use).
         range: longest tree edge (rad) of tree planners; short edges are cheap to check.
+        keep_tries: solves (each within ``time_budget_s``) a plan with a stricter check to keep
+            (:func:`plan_joint_path`'s ``keep``) may take to find a path that check passes.
     """
 
     planner: str = "RRTConnect"
@@ -51,6 +59,7 @@ class GlobalPlannerConfig:
     simplify: bool = True
     seed: int = 0
     range: float = 1.0
+    keep_tries: int = 3
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNER_NAMES:
@@ -81,40 +90,70 @@ def _seed_once(seed: int) -> None:
         _seeded = True
 
 
-def plan_joint_path(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray,
+def plan_joint_path(checker: StateChecks, q_start: np.ndarray, q_goal: np.ndarray,
                     config: GlobalPlannerConfig = GlobalPlannerConfig(),
-                    cancel: CancelToken | None = None) -> PathResult:
+                    cancel: CancelToken | None = None, keep: StateChecks | None = None) -> PathResult:
     """Plan from ``q_start`` to ``q_goal`` (rad) in this process.
+
+    ``keep``: a stricter check the path should pass where it can (a held object's safety margin,
+    :func:`delta_bt.motion.margins.transit_checker`). A path ``checker`` finds that ``keep``
+    rejects is planned again, up to ``config.keep_tries`` solves; where none passes, the first
+    path found is returned. A straight motion only ``checker`` passes is planned with ``keep``.
 
     Raises:
         CancelledError: when ``cancel`` is set, checked between solves and by OMPL as it searches.
     """
     started = time.perf_counter()
-    checks_before = checker.checks
+    checks_before = checker.checks + (keep.checks if keep is not None else 0)
     robot = checker.robot
     q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
 
-    def done(ok: bool, path: np.ndarray, reason: str = "") -> PathResult:
-        return PathResult(ok, path, reason, time.perf_counter() - started, checker.checks - checks_before)
+    def done(ok: bool, path: np.ndarray | None, reason: str = "") -> PathResult:
+        checks = checker.checks + (keep.checks if keep is not None else 0) - checks_before
+        path = np.zeros((0, robot.dof)) if path is None else path
+        return PathResult(ok, path, reason, time.perf_counter() - started, checks)
 
     for label, q in (("start", q_start), ("goal", q_goal)):
         contacts = checker.contacts(q) if robot.within_limits(q) else []
         if not robot.within_limits(q) or contacts:
             why = f"'{contacts[0].body_a}' touches '{contacts[0].body_b}'" if contacts else "outside the joint limits"
-            return done(False, np.zeros((0, robot.dof)), f"the {label} configuration is invalid: {why}")
-    if checker.segment_free(q_start, q_goal):
-        return done(True, np.array([q_start, q_goal]))
-    path = _solve(checker, q_start, q_goal, config, cancel)
-    check(cancel, "global planning")
-    if path is None:
-        return done(False, np.zeros((0, robot.dof)),
-                    f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
-    return done(True, path)
+            return done(False, None, f"the {label} configuration is invalid: {why}")
+    straight = np.array([q_start, q_goal])
+    direct = checker.segment_free(q_start, q_goal)
+    if direct and (keep is None or keep.segment_free(q_start, q_goal)):
+        return done(True, straight)
+    if direct:  # the exact search would return the straight motion: search with the stricter check
+        path = _solve(keep, q_start, q_goal, config, cancel)
+        check(cancel, "global planning")
+        return done(True, straight if path is None else _simplified(path, keep, config))
+    first = None
+    for _ in range(config.keep_tries if keep is not None else 1):
+        path = _solve(checker, q_start, q_goal, config, cancel)
+        check(cancel, "global planning")
+        if path is None:
+            break
+        if keep is not None and _path_free(keep, path):  # simplified within the stricter check too
+            return done(True, _simplified(path, keep, config))
+        path = _simplified(path, checker, config)
+        if keep is None or _path_free(keep, path):
+            return done(True, path)
+        first = path if first is None else first
+    if first is not None:
+        return done(True, first)
+    return done(False, None, f"{config.planner} found no collision-free path within {config.time_budget_s:g} s")
 
 
-def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, config: GlobalPlannerConfig,
+def _path_free(checker: StateChecks, path: np.ndarray) -> bool:
+    return all(checker.segment_free(a, b) for a, b in itertools.pairwise(path))
+
+
+def _simplified(path: np.ndarray, checker: StateChecks, config: GlobalPlannerConfig) -> np.ndarray:
+    return shortcut(path, checker, ends_blocked=True) if config.simplify else path
+
+
+def _solve(checker: StateChecks, q_start: np.ndarray, q_goal: np.ndarray, config: GlobalPlannerConfig,
            cancel: CancelToken | None = None) -> np.ndarray | None:
-    """OMPL's path (simplified), each of its motions checked whole; None when none found."""
+    """OMPL's path, each of its motions checked whole; None when none found."""
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -153,8 +192,7 @@ def _solve(checker: MotionChecker, q_start: np.ndarray, q_goal: np.ndarray, conf
     if not solved or not setup.haveExactSolutionPath():
         return None
     solution = setup.getSolutionPath()
-    path = np.array([[solution.getState(k)[i] for i in range(robot.dof)] for k in range(solution.getStateCount())])
-    return shortcut(path, checker, ends_blocked=True) if config.simplify else path
+    return np.array([[solution.getState(k)[i] for i in range(robot.dof)] for k in range(solution.getStateCount())])
 
 
 @functools.cache
@@ -165,7 +203,7 @@ def _motion_validator():
     class MotionValidator(ob.MotionValidator):
         """The checker's certified segment check."""
 
-        def __init__(self, info, checker: MotionChecker) -> None:
+        def __init__(self, info, checker: StateChecks) -> None:
             super().__init__(info)
             self.checker = checker
             self.dof = checker.robot.dof
@@ -177,7 +215,7 @@ def _motion_validator():
     return MotionValidator
 
 
-def shortcut(path: np.ndarray, checker: MotionChecker, ends_blocked: bool = False) -> np.ndarray:
+def shortcut(path: np.ndarray, checker: StateChecks, ends_blocked: bool = False) -> np.ndarray:
     """Greedy string pulling: from each kept state jump to the farthest state a straight
     collision-free segment reaches (each segment checked whole); ``ends_blocked``: the straight
     segment from the first state to the last is known to be blocked."""

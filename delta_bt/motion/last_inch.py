@@ -23,6 +23,7 @@ from delta_bt.cancel import CancelToken
 from delta_bt.motion.checker import MotionChecker
 from delta_bt.motion.global_planner import GlobalPlannerConfig, plan_joint_path
 from delta_bt.motion.ik import IKError, ToolIK
+from delta_bt.motion.margins import transit_checker
 from delta_bt.motion.timing import simplify_path, time_parameterize
 from delta_bt.motion.tracking import Tracker, TrackingConfig, TrackingResult
 from delta_bt.motion.validate import Violation, validate
@@ -103,9 +104,9 @@ class LastInchPlanner:
         follow_map: obstacles for the last inch (the target's own points removed for a grasp);
             defaults to ``cmap``.
         held: held object's model and ``T_tool_object``.
-        transit_held: the held object grown by a safety margin: the global stage plans with it
-            where the current and start configurations are clear by that margin and it finds a path
-            (else with ``held``).
+        transit_held: the held object grown by a safety margin: the global stage keeps it where
+            it finds such a path (:func:`delta_bt.motion.margins.transit_checker`: exactly only
+            near the obstacles the current or start configuration lies within the margin of).
         target: the manipulated object's mesh model and estimated pose ``T_base_object``: both
             stages are checked against it there (precisely, where voxels would be too coarse).
         carry_tilt: the most (rad) the held object may tilt from the vertical on the way to the
@@ -133,8 +134,6 @@ class LastInchPlanner:
         # has the target's own points removed).
         self.checker = MotionChecker(self.robot, self.cmap, self.width, self.held, target=self.target,
                                      carry_tilt=self.carry_tilt)
-        self.transit = None if self.transit_held is None else MotionChecker(
-            self.robot, self.cmap, self.width, self.transit_held, target=self.target, carry_tilt=self.carry_tilt)
         self.follow_checker = MotionChecker(self.robot, follow, self.width, self.held, target=self.target)
         self.tracker = Tracker(self.robot, follow, self.tracking_config)
 
@@ -143,7 +142,6 @@ class LastInchPlanner:
         global path, tracking and validation all succeed from ``q_current``."""
         attempts: list[Attempt] = []
         seconds = 0.0
-        clear_now = self.transit is not None and self.transit.valid(q_current)
         for candidate in candidates:
             cancel.check(self.cancel, "last-inch planning")
             waypoints, offset = candidate.waypoints, candidate.offset
@@ -164,13 +162,11 @@ class LastInchPlanner:
                 attempts.append(Attempt(offset, "validate follow", "; ".join(p.detail for p in problems),
                                         _collision(problems)))
                 continue
-            path = None
-            if clear_now and self.transit.valid(q_start):  # with the margin where it finds a way, else exactly
-                path = plan_joint_path(self.transit, q_current, q_start, self.global_config, cancel=self.cancel)
-                seconds += path.seconds
-            if path is None or not path.ok:
-                path = plan_joint_path(self.checker, q_current, q_start, self.global_config, cancel=self.cancel)
-                seconds += path.seconds
+            keep = None if self.transit_held is None else transit_checker(
+                self.robot, self.cmap, self.width, self.held, self.transit_held, (q_current, q_start),
+                target=self.target, carry_tilt=self.carry_tilt)
+            path = plan_joint_path(self.checker, q_current, q_start, self.global_config, cancel=self.cancel, keep=keep)
+            seconds += path.seconds
             if not path.ok:
                 attempts.append(Attempt(offset, "global", path.reason))
                 continue

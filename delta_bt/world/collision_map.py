@@ -41,6 +41,18 @@ class CollisionMap:
                                       (0.2, 0.4, 0.9, 0.5), False)
         return out
 
+    def without(self, names) -> CollisionMap:
+        """This map less the obstacles ``names`` (as :meth:`as_fixtures` names them)."""
+        names = set(names)
+        return CollisionMap(tuple(b for i, b in enumerate(self.boxes) if f"map/{i}" not in names),
+                            tuple(f for f in self.fixtures if f.name not in names), self.voxel)
+
+    def only(self, names) -> CollisionMap:
+        """The obstacles ``names`` of this map (as :meth:`as_fixtures` names them)."""
+        names = set(names)
+        return CollisionMap(tuple(b for i, b in enumerate(self.boxes) if f"map/{i}" in names),
+                            tuple(f for f in self.fixtures if f.name in names), self.voxel)
+
     def occupied(self, points: np.ndarray) -> np.ndarray:
         """Whether each point (N, 3) lies inside one of the boxes."""
         points = np.atleast_2d(points)

@@ -9,7 +9,7 @@ import dataclasses
 
 import numpy as np
 
-from delta_bt.bt.views import LOOK_RETRY_BACK, SECOND_VIEW_TURN
+from delta_bt.bt.views import LOOK_AROUND_TURN, LOOK_RETRY_BACK, SECOND_VIEW_TURN
 from delta_bt.perception.bearings import bearings_agree, fuse_bearings, turned_about
 from delta_bt.perception.lookfor import LookForResult, look_for
 
@@ -46,6 +46,8 @@ class Looking:
             result = self._locate(name, action.args[1])
             if result.found:
                 break
+        if not result.found and self.memory.held is None:
+            result = self._look_around(name, action.args[1], result)
         if self.memory.held is not None and self.models[name].transparent:  # seen past what it holds
             T = self._past_held(name, action.args[1], result)
             if T is None:
@@ -59,6 +61,21 @@ class Looking:
                 self._glimpse(action.args[1])
         self.memory.unseen_since_release.discard(name)  # seen where it stands now
         return True, ""
+
+    def _look_around(self, name: str, location: str, missed: LookForResult) -> LookForResult:
+        """``name``, not found from this view (``missed``), looked for from it turned
+        :data:`LOOK_AROUND_TURN` about the location's centre, one way, then the other: an object
+        hidden behind another from one side shows from the other. The camera stays where it found
+        it; where neither finds it, it returns and ``missed`` stands."""
+        start, centre = self._tool_pose(), np.asarray(self.env.locations[location].center, dtype=float)
+        for turn in (LOOK_AROUND_TURN, -LOOK_AROUND_TURN):
+            if self._move_to(turned_about(start, centre, turn), f"lookfor {name}: a view turned about {location}")[0]:
+                seen = self._locate(name, location)
+                if seen.found:
+                    return seen
+        if not np.allclose(self._tool_pose(), start, atol=1e-3):
+            self._move_to(start, f"lookfor {name}: back to the view of {location}")
+        return missed
 
     def _past_held(self, name: str, location: str, result) -> np.ndarray | None:
         """Where the glass ``name``, looked for past what the hand holds (``result``), stands: its

@@ -20,6 +20,10 @@ VIEW_AIM, VIEW_AIM_HOLDING = 0.08, 0.0
 #: time: the location shrinks towards the image's centre, so that an object whose top was out of
 #: the image, or whose foot the held object hid at the image's bottom, may show whole.
 LOOK_RETRY_BACK = 0.1
+#: An object a look does not find is looked for again from the view turned this much (rad) about
+#: the location's centre, each way: at 0.3 m back, the camera moves 13 cm aside, and what stood
+#: behind another object (a cup behind a beaker) shows beside it.
+LOOK_AROUND_TURN = np.radians(25.0)
 #: A view that must show an object keeps it this much (m) beyond the nearest depth the stereo depth
 #: returns: the object may stand a couple of centimetres from where it was expected (a place's
 #: tolerance), and matches just inside the disparity range are the least certain.

@@ -257,16 +257,8 @@ class CollisionWorld:
         """
         moving = self._place(link_poses)
         held = self._objects[self._held] if self._held is not None else None
-        centres = self._centres[self._moving_links]
-        radii = self._radii[self._moving_links]
-        if held is not None:
-            centres = np.vstack([centres, held.obj.getTranslation()])
-            radii = np.append(radii, held.radius)
-        obstacles, box_centres, rotations, halves = self._obstacle_boxes()
-        local = np.einsum("boj,oji->boi", centres[:, None] - box_centres[None], rotations)  # in each box's frame
-        outside = np.maximum(np.abs(local) - halves[None], 0.0)
-        self._bounds = np.linalg.norm(outside, axis=2) - radii[:, None]  # (bodies, obstacles)
-        self._moving, self._obstacles = moving, obstacles
+        self._bounds, centres = self._sphere_bounds()
+        self._moving, self._obstacles = moving, self._obstacle_boxes()[0]
         world = np.maximum(self._bounds.min(axis=1, initial=np.inf), 0.0)
         gap = np.linalg.norm(self._centres[self._pair_a] - self._centres[self._pair_b], axis=1)
         bound = gap - self._radii[self._pair_a] - self._radii[self._pair_b]
@@ -281,6 +273,21 @@ class CollisionWorld:
         for k, (a, b) in enumerate(pairs):
             own[k] = bound[k] if bound[k] > 0.0 else _distance(a, b, request)
         return world, own, centres
+
+    def _sphere_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """At the poses of the last :meth:`_place`: lower bounds (m, negative where they overlap) of
+        the distance of each moving body's bounding sphere to each obstacle's box (bodies x
+        obstacles), and the spheres' centres."""
+        centres = self._centres[self._moving_links]
+        radii = self._radii[self._moving_links]
+        if self._held is not None:
+            held = self._objects[self._held]
+            centres = np.vstack([centres, held.obj.getTranslation()])
+            radii = np.append(radii, held.radius)
+        _, box_centres, rotations, halves = self._obstacle_boxes()
+        local = np.einsum("boj,oji->boi", centres[:, None] - box_centres[None], rotations)  # in each box's frame
+        outside = np.maximum(np.abs(local) - halves[None], 0.0)
+        return np.linalg.norm(outside, axis=2) - radii[:, None], centres
 
     def refine(self, body: int) -> float:
         """The exact distance (m, 0 when touching) of moving body ``body`` (an index into
@@ -315,7 +322,9 @@ class CollisionWorld:
         pairs = [(self._links[self._pair_a[k]], self._links[self._pair_b[k]]) for k in near]
         if self._held is not None:
             held = self._objects[self._held]
-            pairs += [(held, self._links[k]) for k in self._below_gripper]
+            centre = held.obj.getTranslation()
+            pairs += [(held, self._links[k]) for k in self._below_gripper
+                      if np.linalg.norm(self._centres[k] - centre) <= held.radius + self._radii[k]]
         for a, b in pairs:
             contact = self._collide(a, b)
             if contact is not None:

@@ -1,4 +1,5 @@
-"""Looks whose view may not answer: an object not seen where it was set down is looked for past
+"""Looks whose view may not answer: an object a look misses is looked for again from the view
+turned about the location; an object not seen where it was set down is looked for past
 what may hide it, from the location's view turned about the spot, before the place is judged
 failed; a glass hidden by the one in the hand stands where a free-handed view saw it; an object
 seen off the location it was looked for on is not found there."""
@@ -75,6 +76,38 @@ def test_a_glass_hidden_by_the_one_in_the_hand_stands_where_a_free_handed_view_s
     del skills.memory.poses["cylinder"], skills.memory.glimpses["cylinder"]
     ok, why = skills._lookfor(SimpleNamespace(args=("cylinder", "lab_area")), 0)
     assert not ok and "hidden by the held glass" in why and "cylinder" not in skills.memory.poses
+
+
+def test_an_object_the_locations_view_misses_is_looked_for_from_that_view_turned_about_the_location():
+    # the chemical lab at variation 4: from the lab's view the red cup stands behind the blue beaker
+    # (in a whole run the look from there found nothing; here the view's looks are made to miss it)
+    _, world, skills = _lab(4)
+    assert skills._view("lab_area")[0]
+    view_eye = skills._eye()
+    eyes, locate = [], skills._locate
+
+    def hidden_from_the_view(name, location, expect=None, add=True):
+        eyes.append(skills._eye())
+        result = locate(name, location, expect, add)
+        if name == "red_cup" and np.linalg.norm(skills._eye() - view_eye) < 0.01:
+            return dataclasses.replace(result, pose=None, reason="hidden")
+        return result
+
+    skills._locate = hidden_from_the_view
+    ok, why = skills._lookfor(SimpleNamespace(args=("red_cup", "lab_area")), 0)
+    assert ok, why
+    assert np.linalg.norm(eyes[-1] - view_eye) > 0.1  # found from elsewhere
+    truth = world.truth.sim.object("red_cup").T_world_object
+    assert np.linalg.norm(skills.memory.poses["red_cup"][:2, 3] - truth[:2, 3]) < 0.02
+    assert not any(e.kind == "collision" for e in world.truth.sim.events)
+    # hidden from every view: the look fails with the first view's reason, the camera back at the view
+    skills._locate = lambda name, location, expect=None, add=True: dataclasses.replace(
+        locate(name, location, expect, add), pose=None, reason="hidden")
+    del skills.memory.poses["red_cup"]
+    assert skills._view("lab_area")[0]
+    ok, why = skills._lookfor(SimpleNamespace(args=("red_cup", "lab_area")), 0)
+    assert not ok and why == "lookfor red_cup: hidden"
+    assert np.linalg.norm(skills._eye() - view_eye) < 0.01
 
 
 def test_an_object_seen_off_the_location_it_was_looked_for_on_is_not_found_there():

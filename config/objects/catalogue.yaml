@@ -52,6 +52,14 @@ objects:
     description: wide glass measuring cup, 90 mm across
     profile: [[0, 0], [0.045, 0], [0.045, 0.09], [0.042, 0.09], [0.042, 0.004], [0, 0.004]]
     grasp_band: [0.02, 0.075]
+  measuring_jug:
+    category: jug
+    material: transparent
+    color: [0.90, 0.95, 1.00, 0.20]
+    description: glass measuring jug with a handle, 84 mm across
+    profile: [[0, 0], [0.042, 0], [0.042, 0.10], [0.039, 0.10], [0.039, 0.004], [0, 0.004]]
+    grasp_band: [0.02, 0.08]
+    handle: {radius: 0.03, tube_radius: 0.006, height: 0.055}
   cola_bottle:
     category: bottle
     material: opaque

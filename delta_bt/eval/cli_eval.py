@@ -10,7 +10,7 @@ from pathlib import Path
 
 from delta_bt.arguments import natural, positive, seconds
 from delta_bt.errors import ConfigError
-from delta_bt.eval.methods import ABLATIONS, METHODS, NO_ABLATION, PLANNING_ABLATIONS, TASKS, rows, tasks
+from delta_bt.eval.methods import ABLATIONS, METHODS, NO_ABLATION, PLANNING_ABLATIONS, TASKS, VARIATIONS, rows, tasks
 from delta_bt.files import write_text_atomic
 
 DEFAULT_PLANNER = "simulated_vlm"
@@ -31,6 +31,9 @@ def add_parser(commands) -> None:
                             description="Run the paper's study in the simulator: every trial a seeded scene "
                                         "variation through plan, compile, run and the task check.")
     p.add_argument("--task", default="all", choices=[*TASKS, "all"], help="task (default: all three)")
+    p.add_argument("--variation", default="narrow", choices=list(VARIATIONS),
+                   help="scene files: narrow (default: the paper's three runs as built) or wide (what the paper "
+                        "varied: config/scenes/wide); give each its own --out")
     p.add_argument("--trials", type=positive, default=10, help="trials per task and row (default 10)")
     p.add_argument("--seed", type=natural, default=0, help="trial i uses scene variation SEED + i (default 0)")
     p.add_argument("--method", default="ours", choices=[*METHODS, "all"],
@@ -91,6 +94,8 @@ def _command(args: argparse.Namespace) -> str:
         parts.append(f"--world {args.world}")
     if args.segmenter:
         parts.append(f"--segmenter {args.segmenter}")
+    if args.variation != "narrow":
+        parts.append(f"--variation {args.variation}")
     parts += [f"--trials {args.trials}", f"--seed {args.seed}", f"--planner {args.planner}",
               f"--workers {args.workers}", f"--out {args.out}"]
     return " ".join(parts)
@@ -112,7 +117,8 @@ def run(args: argparse.Namespace) -> int:
 
         trials = specs(tasks(args.task), wanted, args.trials, args.seed, planner=args.planner,
                        planner_config=args.planner_config, max_iterations=args.max_iterations,
-                       max_seconds=args.max_seconds, world=args.world, segmenter=args.segmenter)
+                       max_seconds=args.max_seconds, world=args.world, segmenter=args.segmenter,
+                       variation=args.variation)
         run_campaign(trials, out, workers=args.workers, ray_address=args.ray)
         commands = out / COMMANDS
         earlier = commands.read_text(encoding="utf-8") if commands.is_file() else ""

@@ -16,6 +16,19 @@ from delta_bt.errors import ConfigError, UnknownNameError
 #: task -> scene file; the paper's order (Task 1, 2, 3).
 TASKS = {name: config.CONFIG_ROOT / "scenes" / f"{name}.yaml"
          for name in ("tight_shelf", "chemical_lab", "grocery_stocking")}
+#: The scene files' folder per variation: ``narrow``, the three paper runs as they were built (a
+#: fixed target compartment, target and colour; offsets of 1-1.5 cm); ``wide``, what the paper
+#: varied (the target's compartment, the lab's target among the empty containers and its colour
+#: among those the liquids make, 3-5 grocery bottles of drawn types, 3 cm offsets, two containers
+#: with handles).
+VARIATIONS = {"narrow": config.CONFIG_ROOT / "scenes", "wide": config.CONFIG_ROOT / "scenes" / "wide"}
+
+
+def task_scene(task: str, variation: str = "narrow"):
+    """The scene file of ``task`` in ``variation`` (a :data:`VARIATIONS` key)."""
+    if variation not in VARIATIONS:
+        raise UnknownNameError("variation", variation, list(VARIATIONS))
+    return VARIATIONS[variation] / TASKS[task].name
 NO_ABLATION = "none"
 
 

@@ -23,7 +23,7 @@ def check(sim, parameters: dict | None = None) -> tuple[bool, str]:
     if scene.spec.task is None:
         return False, "the scene declares no task"
     family = scene.spec.task.family
-    parameters = {**scene.spec.task.parameters, **(parameters or {})}
+    parameters = {**scene.parameters, **(parameters or {})}
     if family == "tight_shelf":
         target = scene.role("target")
         obj = sim.object(target.name)

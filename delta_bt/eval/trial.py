@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 from delta_bt.errors import PlanningError
-from delta_bt.eval.methods import TASKS, setup_for
+from delta_bt.eval.methods import setup_for, task_scene
 from delta_bt.text import shorten
 
 #: Actions whose skill time counts as perception; every other skill moves the arm.
@@ -30,6 +30,7 @@ class TrialSpec:
         seed: the scene variation's seed (object instances and poses); also seeds the camera.
         planner_seed: the seed of a stochastic planner (the simulated VLM).
         max_seconds: the execution budget (s).
+        variation: which scene files (:data:`delta_bt.eval.methods.VARIATIONS`).
         instruction: what to ask (default: the scene's task instruction, the paper's, for the
             objects variation ``seed`` draws); it names the objects of the scene as written, which
             variation ``seed`` keeps while it draws their poses.
@@ -50,6 +51,7 @@ class TrialSpec:
     segmenter: str | None = None
     depth_error_scale: float = 1.0
     instruction: str | None = None
+    variation: str = "narrow"
 
 
 @dataclass(frozen=True)
@@ -157,7 +159,7 @@ def run_trial(spec: TrialSpec) -> TrialRecord:
     py_trees.blackboard.Blackboard.clear()
     setup = setup_for(spec.method, spec.ablation)
     started = time.perf_counter()
-    scene_path = TASKS[spec.task]
+    scene_path = task_scene(spec.task, spec.variation)
     # an instruction of its own names the objects of the scene as written: it is planned there and
     # run in variation ``seed`` with those objects (their poses drawn; `run --seed`'s binding)
     scene = load_scene(scene_path, None if spec.instruction else spec.seed)

@@ -18,14 +18,13 @@ from delta_bt import config
 from delta_bt import geometry as geo
 from delta_bt.errors import SceneError
 from delta_bt.types import Pose
+from delta_bt.world import variation
 from delta_bt.world.liquids import ColorTable, Liquid, load_color_table
 from delta_bt.world.objects import ObjectModel, load_catalogue
 from delta_bt.world.scene_spec import BoxSpec, CylinderSpec, SceneSpec, ShelfSpec
 
 #: Attempts at drawing non-overlapping object poses before a scene is declared infeasible.
 _MAX_DRAWS = 200
-#: Minimum gap (m) between the footprints of two objects drawn on one surface.
-_MIN_GAP = 0.01
 
 
 @dataclass(frozen=True)
@@ -143,6 +142,7 @@ class Scene:
     objects: dict[str, PlacedObject]
     colors: ColorTable
     bound: tuple[str, ...] | None = None  # the object names the variation was bound to (load_scene's objects)
+    parameters: dict[str, str] = field(default_factory=dict)  # the task's parameters drawn for this trial
 
     def environment(self) -> Environment:
         """The robot side's view of the scene (:class:`Environment`)."""
@@ -162,7 +162,7 @@ class Scene:
         """The task's instruction for this trial, e.g. 'Place the wine glass from the shelf onto the coaster.'"""
         if self.spec.task is None:
             return ""
-        fields = dict(self.spec.task.parameters)
+        fields = dict(self.parameters)
         target = self.role("target")
         if target is not None:
             fields.setdefault("target", target.name.replace("_", " "))
@@ -275,13 +275,14 @@ def load_scene(path: str | Path, seed: int | None = None, catalogue: dict[str, O
         known = sorted(p.name for p in (config.CONFIG_ROOT / "robots").iterdir() if (p / "robot.yaml").is_file())
         raise doc.error(("robot",), f"unknown robot '{spec.robot}'; known: {', '.join(known)}", SceneError)
     bound = None if objects is None else tuple(sorted(objects))
-    placed = _place_objects(spec, doc, catalogue, colors, locations, seed, bound)
-    return Scene(spec.name, str(path), seed, spec, robot_dir, spec.mount, fixtures, locations, placed, colors, bound)
+    placed, parameters = _place_objects(spec, doc, catalogue, colors, locations, seed, bound)
+    return Scene(spec.name, str(path), seed, spec, robot_dir, spec.mount, fixtures, locations, placed, colors, bound,
+                 parameters)
 
 
 def _place_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, ObjectModel], colors: ColorTable,
                    locations: dict[str, Location], seed: int | None,
-                   bound: tuple[str, ...] | None) -> dict[str, PlacedObject]:
+                   bound: tuple[str, ...] | None) -> tuple[dict[str, PlacedObject], dict[str, str]]:
     for i, entry in enumerate(spec.objects):
         for key, name in [("type", entry.type)] + [(("choices", k), c) for k, c in enumerate(entry.choices)]:
             if name not in catalogue:
@@ -297,58 +298,10 @@ def _place_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, Ob
                                 f"{', '.join(sorted(colors.colors))}", SceneError)
     rng = np.random.default_rng(seed) if seed is not None else None
     for _ in range(_MAX_DRAWS):
-        objects = _draw(spec, doc, catalogue, locations, rng, bound)
-        if not _overlapping(objects):
-            return objects
+        objects = variation.draw_objects(spec, doc, catalogue, locations, rng, bound, PlacedObject)
+        if not variation.overlapping(objects):
+            return objects, variation.draw_task(spec, doc, objects, colors, rng)
         if rng is None:
             break
     raise SceneError(f"objects overlap on their surfaces{'' if seed is None else f' in every draw for seed {seed}'};"
                      " move them apart or narrow their 'vary' ranges", source=doc.source, key="objects")
-
-
-def _draw(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, ObjectModel], locations: dict[str, Location],
-          rng: np.random.Generator | None, bound: tuple[str, ...] | None) -> dict[str, PlacedObject]:
-    objects: dict[str, PlacedObject] = {}
-    for i, entry in enumerate(spec.objects):
-        kind = entry.type
-        dx, dy, dyaw = 0.0, 0.0, 0.0
-        absent = False
-        if rng is not None:  # every draw is made, bound or not, so that a seed's poses stay the same
-            if entry.choices:
-                kind = entry.choices[int(rng.integers(len(entry.choices)))]
-            dx, dy, dyaw = (float(rng.uniform(*r)) for r in (entry.vary.x, entry.vary.y, entry.vary.yaw))
-            absent = entry.optional and rng.random() < 0.5
-        if bound is not None:  # an unnamed entry's choice is named by its type; a named one's stays drawn
-            kind = kind if entry.name else next((c for c in entry.choices if c in bound), kind)
-            absent = entry.optional and (entry.name or kind) not in bound
-        if absent:
-            continue
-        model = catalogue[kind]
-        name = entry.name or kind
-        if name in objects:
-            if entry.name:
-                raise doc.error(("objects", i, "name"), f"duplicate object name '{name}'", SceneError)
-            name = next(f"{kind}_{k}" for k in range(2, 100) if f"{kind}_{k}" not in objects)
-        loc = locations[entry.location]
-        c, s = np.cos(loc.yaw), np.sin(loc.yaw)
-        ox, oy = entry.position[0] + dx, entry.position[1] + dy
-        xy = (loc.center[0] + c * ox - s * oy, loc.center[1] + s * ox + c * oy)
-        T = geo.transform(geo.rot_z(loc.yaw + entry.yaw + dyaw), (xy[0], xy[1], loc.surface_z))
-        if not model.has_opening and entry.liquid:
-            raise doc.error(("objects", i, "liquid"), f"'{kind}' has no opening to hold liquid", SceneError)
-        liquid = Liquid(dict(entry.liquid))
-        if liquid.volume_ml > model.capacity_ml:
-            raise doc.error(("objects", i, "liquid"), f"{liquid.volume_ml:.0f} mL exceeds the capacity of '{kind}' "
-                            f"({model.capacity_ml:.0f} mL)", SceneError)
-        objects[name] = PlacedObject(name, kind, model, T, liquid, entry.location, role=entry.role)
-    return objects
-
-
-def _overlapping(objects: dict[str, PlacedObject]) -> bool:
-    items = list(objects.values())
-    for i, a in enumerate(items):
-        for b in items[i + 1:]:
-            if np.linalg.norm(a.T_world_object[:2, 3] - b.T_world_object[:2, 3]) < (
-                    a.model.footprint_radius + b.model.footprint_radius + _MIN_GAP):
-                return True
-    return False

@@ -99,7 +99,9 @@ class ObjectEntry:
     ``type`` is a catalogue name; ``choices`` (optional) the catalogue names a trial draws from
     instead. ``name`` defaults to the drawn type. ``position`` is (x, y) on the ``location``'s
     surface. ``liquid`` gives mL per colour. ``optional`` objects are left out of half the trials.
-    ``role`` marks the object a task instruction is about (``target``).
+    ``role`` marks the object a task instruction is about (``target``); when several entries have
+    it, a trial draws which one. Entries with the same ``swap`` label trade their locations and
+    positions per trial (:mod:`delta_bt.world.variation`).
     """
 
     type: str
@@ -112,16 +114,26 @@ class ObjectEntry:
     vary: VariationSpec = field(default_factory=VariationSpec)
     optional: bool = False
     role: str = ""
+    swap: str = ""
 
 
 @dataclass(frozen=True)
 class TaskSpec:
     """The paper task a scene is built for, with its instruction template: ``{target}`` stands for
-    the object with role ``target``; other ``{fields}`` come from ``parameters``."""
+    the object with role ``target``; other ``{fields}`` come from ``parameters``, the nominal
+    scene's values. A trial draws each field of ``choices`` among its values (a ``color`` only
+    among those the scene's liquids can make in the target); the nominal scene takes
+    ``parameters``' value, else the first choice."""
 
     family: Literal["tight_shelf", "chemical_lab", "grocery_stocking"]
     instruction: str
     parameters: dict[str, str] = field(default_factory=dict)
+    choices: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for key, options in self.choices.items():
+            if not options:
+                raise ValueError(f"choices.{key} lists no value")
 
 
 @dataclass(frozen=True)

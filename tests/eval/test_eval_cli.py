@@ -81,6 +81,7 @@ def test_bad_combinations_are_bad_input(tmp_path, capsys, argv, message):
     (["--method", "clear_grasp"], "invalid choice: 'clear_grasp'"),
     (["--ablation", "no_depth"], "invalid choice: 'no_depth'"),
     (["--planner", "replay"], "invalid choice: 'replay'"),
+    (["--variation", "medium"], "invalid choice: 'medium'"),
 ])
 def test_unknown_names_list_the_choices(tmp_path, capsys, argv, message):
     assert main(["eval", "--out", str(tmp_path), *argv]) == 2
@@ -101,3 +102,19 @@ def test_an_unwritable_out_and_bad_results_are_bad_input(tmp_path, capsys):
     (tmp_path / "bad" / RESULTS).write_text("task,trial\ntight_shelf,0\n")
     assert main(["eval", "--report-only", "--out", str(tmp_path / "bad")]) == 2
     assert f"{tmp_path / 'bad' / RESULTS}:1: not a results file of delta-bt eval" in capsys.readouterr().err
+
+
+def test_the_wide_variation_runs_its_own_scene_files(monkeypatch):
+    from delta_bt.errors import UnknownNameError
+    from delta_bt.eval import trial
+    from delta_bt.eval.methods import task_scene
+
+    assert task_scene("chemical_lab", "wide") == SCENES / "wide" / "chemical_lab.yaml"
+    with pytest.raises(UnknownNameError, match="unknown variation 'medium'; known: narrow, wide"):
+        task_scene("chemical_lab", "medium")
+    loaded = []
+    monkeypatch.setattr("delta_bt.world.scene.load_scene", lambda path, seed: loaded.append(path) or 1 / 0)
+    spec = trial.TrialSpec("grocery_stocking", "ours", "none", 0, 5, planner="rules", variation="wide")
+    with pytest.raises(ZeroDivisionError):
+        trial.run_trial(spec)
+    assert loaded == [SCENES / "wide" / "grocery_stocking.yaml"]

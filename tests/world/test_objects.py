@@ -6,14 +6,14 @@ import pytest
 from delta_bt.world.objects import ObjectModel, ObjectSpec
 
 
-def test_nine_objects_six_transparent(catalogue):
-    assert len(catalogue) == 9
+def test_ten_objects_seven_transparent(catalogue):
+    assert len(catalogue) == 10
     materials = [o.spec.material for o in catalogue.values()]
-    assert materials.count("transparent") == 6 and materials.count("opaque") == 3
+    assert materials.count("transparent") == 7 and materials.count("opaque") == 3
 
 
 @pytest.mark.parametrize("name", ["wine_glass", "beaker", "erlenmeyer_flask", "graduated_cylinder", "glass_bottle",
-                                  "measuring_cup", "cola_bottle", "juice_bottle", "mug"])
+                                  "measuring_cup", "measuring_jug", "cola_bottle", "juice_bottle", "mug"])
 def test_meshes_are_watertight_in_the_canonical_frame(catalogue, name):
     obj = catalogue[name]
     mesh = obj.mesh

@@ -40,11 +40,12 @@ def test_tight_shelf_clearance_is_at_most_2cm_each_side(catalogue):
         target = scene.role("target")
         seen.add(target.type)
         y = target.T_world_object[1, 3]
-        # Dividers either side of the middle compartment.
-        walls = sorted(f for f in scene.fixtures if f.startswith("shelf/divider"))
+        # The side panels or dividers either side of the target's compartment (drawn per trial).
+        walls = [f for f in scene.fixtures if f.startswith(("shelf/divider", "shelf/side"))]
         faces = [scene.fixtures[w].T_world_fixture[1, 3] for w in walls]
         half_board = scene.fixtures[walls[0]].dims[1] / 2
-        left, right = max(faces) - half_board, min(faces) + half_board
+        left = min(f for f in faces if f > y) - half_board
+        right = max(f for f in faces if f < y) + half_board
         r = target.model.footprint_radius
         clear_left, clear_right = left - (y + r), (y - r) - right
         assert 0.005 < clear_left <= 0.02 and 0.005 < clear_right <= 0.02, (seed, target.type, clear_left, clear_right)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -66,7 +67,24 @@ def _writable(out: Path) -> None:
         raise ConfigError(f"cannot write results there: {exc.strerror or exc}", source=str(out), key="--out") from None
 
 
+def held_variation(out: Path) -> str | None:
+    """The ``--variation`` of the campaigns whose results ``out`` holds (its commands file), or None
+    when it holds none: ``results.csv`` does not record it."""
+    commands = out / COMMANDS
+    if not commands.is_file():
+        return None
+    lines = [line for line in commands.read_text(encoding="utf-8").splitlines() if line.strip()]
+    if not lines:
+        return None
+    found = re.search(r"--variation (\S+)", lines[-1])
+    return found.group(1) if found else "narrow"
+
+
 def _check(args: argparse.Namespace) -> list[tuple[str, str]]:
+    held = held_variation(Path(args.out))
+    if held is not None and held != args.variation:
+        raise ConfigError(f"holds the results of --variation {held}; give --variation {args.variation} its own --out",
+                          source=args.out, key="--out")
     if args.max_seconds <= 0:
         raise ConfigError(f"must be positive, got {args.max_seconds}", key="--max-seconds")
     from delta_bt.bt.perception_stack import PerceptionSpec

@@ -59,6 +59,14 @@ def in_roi(mask: np.ndarray, roi: tuple[int, int, int, int] | None) -> bool:
     return inside >= ROI_SHARE * max(int(mask.sum()), 1)
 
 
+def width_misfit(width: float, model) -> float:
+    """How far (a fraction of the body's diameter) a cluster ``width`` m across the view lies outside
+    what ``model`` may show from some side (:meth:`ObjectModel.widths_seen`: a mug 80 mm across
+    shows 80 mm with its handle towards the camera, 116 mm with it sideways)."""
+    least, most = model.widths_seen()
+    return max(least - width, width - most, 0.0) / least
+
+
 def lateral_width(points: np.ndarray, eye: np.ndarray) -> float:
     """How wide (m) the ``points`` (base frame) spread across the camera's view from ``eye``: their
     horizontal extent perpendicular to the view's direction, between the 1st and 99th percentiles.
@@ -179,8 +187,7 @@ class ClassicalSegmenter(Segmenter):
         short = height < model.height and depth is not None and top_hidden(depth, pixels, frame.K, frame.T_base_left,
                                                                            self.fixtures)
         width = lateral_width(cluster, frame.T_base_left[:3, 3])
-        cost = (0.0 if short else abs(height - model.height) / model.height) + abs(
-            width - 2 * model.footprint_radius) / (2 * model.footprint_radius)
+        cost = (0.0 if short else abs(height - model.height) / model.height) + width_misfit(width, model)
         # LookFor points the camera at the target: prefer clusters near the image centre.
         centre = pixels.mean(axis=0)
         cost += self.centre_weight * float(np.hypot(centre[0] - h / 2, centre[1] - w / 2) / np.hypot(h, w))

@@ -88,6 +88,17 @@ class ObjectModel:
         """Largest horizontal distance (m) of the mesh from the object's axis."""
         return float(np.max(np.linalg.norm(self.mesh.vertices[:, :2], axis=1)))
 
+    @cached_property
+    def body_radius(self) -> float:
+        """Largest radius (m) of the body's profile: its footprint without a handle."""
+        return float(np.max(np.asarray(self.spec.profile, dtype=float)[:, 0]))
+
+    def widths_seen(self) -> tuple[float, float]:
+        """The least and the most (m) the object is wide across a view from the side: a handle
+        adds to the body's diameter only where it points sideways (body radius + footprint radius);
+        the same width from every side for a body of revolution."""
+        return 2.0 * self.body_radius, self.body_radius + self.footprint_radius
+
     @property
     def transparent(self) -> bool:
         """Whether the object's material is transparent."""

@@ -118,3 +118,15 @@ def test_the_wide_variation_runs_its_own_scene_files(monkeypatch):
     with pytest.raises(ZeroDivisionError):
         trial.run_trial(spec)
     assert loaded == [SCENES / "wide" / "grocery_stocking.yaml"]
+
+
+def test_a_campaign_of_another_variation_is_refused_its_out(tmp_path, capsys):
+    # results.csv does not record the variation: merging a wide campaign into a narrow one's
+    # results would mix them unseen; the folder's commands say which it holds
+    (tmp_path / "commands.txt").write_text("delta-bt eval --task all --method ours --trials 2 --seed 0 "
+                                           "--planner rules --workers 1 --out x\n")
+    (tmp_path / RESULTS).write_text("kept\n")
+    assert main(["eval", "--variation", "wide", "--trials", "1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "key '--out': holds the results of --variation narrow; give --variation wide its own --out" in err
+    assert len(err.strip().splitlines()) == 1 and (tmp_path / RESULTS).read_text() == "kept\n"

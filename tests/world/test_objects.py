@@ -49,6 +49,26 @@ def test_mug_has_a_handle_and_no_symmetry(catalogue):
     assert mug.mesh.bounds[1][0] > mug.rim_outer_radius + 0.02
 
 
+def test_a_handle_widens_what_a_side_view_shows_only_where_it_points_sideways(catalogue):
+    mug = catalogue["mug"]  # body 40 mm in radius, handle reaching to the footprint radius
+    least, most = mug.widths_seen()
+    assert least == pytest.approx(0.080)
+    assert most == pytest.approx(0.040 + mug.footprint_radius) and mug.footprint_radius > 0.065
+    beaker = catalogue["beaker"]
+    assert beaker.widths_seen() == pytest.approx((2 * beaker.footprint_radius,) * 2)
+
+
+def test_a_clusters_width_misfits_only_outside_what_the_object_shows(catalogue):
+    from delta_bt.perception.segmentation import width_misfit
+
+    mug, beaker = catalogue["mug"], catalogue["beaker"]
+    for width in (0.080, 0.095, 0.040 + mug.footprint_radius):  # handle to the camera, aslant, sideways
+        assert width_misfit(width, mug) == 0.0
+    assert width_misfit(0.060, mug) == pytest.approx(0.25)  # 20 mm narrower than the 80 mm body
+    assert width_misfit(0.040 + mug.footprint_radius + 0.008, mug) == pytest.approx(0.1)
+    assert width_misfit(0.077, beaker) == pytest.approx(0.1)  # a body of revolution: |w - d| / d
+
+
 def test_bad_profiles_are_refused():
     with pytest.raises(ValueError, match="start at"):
         ObjectSpec("x", "opaque", (1, 1, 1, 1), ((0.01, 0), (0.02, 0), (0.02, 0.1), (0, 0.1)), (0.0, 0.05))

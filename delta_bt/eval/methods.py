@@ -19,7 +19,7 @@ TASKS = {name: config.CONFIG_ROOT / "scenes" / f"{name}.yaml"
 #: The scene files' folder per variation: ``narrow``, the three paper runs as they were built (a
 #: fixed target compartment, target and colour; offsets of 1-1.5 cm); ``wide``, what the paper
 #: varied (the target's compartment, the lab's target among the empty containers and its colour
-#: among those the liquids make, 3-5 grocery bottles of drawn types, 3 cm offsets, two containers
+#: among those the liquids make, 3-4 grocery bottles of drawn types, 3 cm offsets, two containers
 #: with handles).
 VARIATIONS = {"narrow": config.CONFIG_ROOT / "scenes", "wide": config.CONFIG_ROOT / "scenes" / "wide"}
 

@@ -8,6 +8,7 @@ the same for every row.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 
 from delta_bt import config
 from delta_bt.bt.perception_stack import PerceptionSpec
@@ -16,6 +17,7 @@ from delta_bt.errors import ConfigError, UnknownNameError
 #: task -> scene file; the paper's order (Task 1, 2, 3).
 TASKS = {name: config.CONFIG_ROOT / "scenes" / f"{name}.yaml"
          for name in ("tight_shelf", "chemical_lab", "grocery_stocking")}
+NO_ABLATION = "none"
 #: The scene files' folder per variation: ``narrow``, the three paper runs as they were built (a
 #: fixed target compartment, target and colour; offsets of 1-1.5 cm); ``wide``, what the paper
 #: varied (the target's compartment, the lab's target among the empty containers and its colour
@@ -24,12 +26,11 @@ TASKS = {name: config.CONFIG_ROOT / "scenes" / f"{name}.yaml"
 VARIATIONS = {"narrow": config.CONFIG_ROOT / "scenes", "wide": config.CONFIG_ROOT / "scenes" / "wide"}
 
 
-def task_scene(task: str, variation: str = "narrow"):
+def task_scene(task: str, variation: str = "narrow") -> Path:
     """The scene file of ``task`` in ``variation`` (a :data:`VARIATIONS` key)."""
     if variation not in VARIATIONS:
         raise UnknownNameError("variation", variation, list(VARIATIONS))
     return VARIATIONS[variation] / TASKS[task].name
-NO_ABLATION = "none"
 
 
 @dataclass(frozen=True)

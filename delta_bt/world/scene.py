@@ -298,7 +298,7 @@ def _place_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, Ob
                                 f"{', '.join(sorted(colors.colors))}", SceneError)
     rng = np.random.default_rng(seed) if seed is not None else None
     for _ in range(_MAX_DRAWS):
-        objects = variation.draw_objects(spec, doc, catalogue, locations, rng, bound, PlacedObject)
+        objects = variation.draw_objects(spec, doc, catalogue, locations, rng, bound)
         if not variation.overlapping(objects):
             return objects, variation.draw_task(spec, doc, objects, colors, rng)
         if rng is None:

@@ -32,8 +32,11 @@ MIN_GAP = 0.01
 
 
 def draw_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, ObjectModel], locations: dict,
-                 rng: np.random.Generator | None, bound: tuple[str, ...] | None, placed_cls) -> dict:
-    """The objects of one draw (``placed_cls`` instances by name); ``rng`` None is the nominal scene."""
+                 rng: np.random.Generator | None, bound: tuple[str, ...] | None) -> dict:
+    """The objects of one draw (:class:`delta_bt.world.scene.PlacedObject` by name); ``rng`` None is
+    the nominal scene."""
+    from delta_bt.world.scene import PlacedObject  # the scene module draws through this one
+
     drawn = []
     for entry in spec.objects:
         kind, dx, dy, dyaw, absent = entry.type, 0.0, 0.0, 0.0, False
@@ -70,7 +73,7 @@ def draw_objects(spec: SceneSpec, doc: config.YamlDoc, catalogue: dict[str, Obje
         if liquid.volume_ml > model.capacity_ml:
             raise doc.error(("objects", i, "liquid"), f"{liquid.volume_ml:.0f} mL exceeds the capacity of '{kind}' "
                             f"({model.capacity_ml:.0f} mL)", SceneError)
-        objects[name] = placed_cls(name, kind, model, T, liquid, where, role=entry.role)
+        objects[name] = PlacedObject(name, kind, model, T, liquid, where, role=entry.role)
     return objects
 
 

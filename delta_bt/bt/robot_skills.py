@@ -153,13 +153,14 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
             return (exact,)
         return MotionChecker(self.robot, cmap, width, self._held(TRANSIT_MARGIN), carry_tilt=tilt), exact
 
-    def _keep(self, without: str | None, ends) -> StateChecks | None:
+    def _keep(self, without: str | None, ends, checkers: tuple[MotionChecker, ...]) -> StateChecks | None:
         """Holding an object, the check that keeps it :data:`TRANSIT_MARGIN` clear of everything
-        but what one of ``ends`` lies nearer (:func:`delta_bt.motion.margins.transit_checker`)."""
+        but what one of ``ends`` lies nearer (:func:`delta_bt.motion.margins.transit_checker`;
+        ``checkers``: :meth:`_checkers`' for the same map, whose first is the margin's against all)."""
         if self.memory.held is None:
             return None
         return transit_checker(self.robot, self._map(without), self.arm.gripper_width(), self._held(),
-                               self._held(TRANSIT_MARGIN), ends, carry_tilt=self._carry_tilt())
+                               self._held(TRANSIT_MARGIN), ends, carry_tilt=self._carry_tilt(), plain=checkers[0])
 
     def _move_to(self, T_tool: np.ndarray, what: str, without: str | None = None,
                  seed: np.ndarray | None = None) -> tuple[bool, str]:
@@ -180,7 +181,7 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
             except IKError as exc:
                 why = str(exc)
                 continue
-            keep = self._keep(without, (q, goal)) if checker is checkers[-1] else None
+            keep = self._keep(without, (q, goal), checkers) if checker is checkers[-1] else None
             path = plan_joint_path(checker, q, goal, GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel,
                                    keep=keep)
             if path.ok:
@@ -244,7 +245,7 @@ class RobotSkills(RobotView, Looking, PickSkill, CarrySkills, MakingRoom):
         checkers = self._checkers()
         q, q_home = self.arm.joint_positions(), self.robot.named("home")
         for checker in checkers:
-            keep = self._keep(None, (q, q_home)) if checker is checkers[-1] else None
+            keep = self._keep(None, (q, q_home), checkers) if checker is checkers[-1] else None
             path = plan_joint_path(checker, q, q_home, GlobalPlannerConfig(time_budget_s=2.0), cancel=self.cancel,
                                    keep=keep)
             if path.ok:

@@ -136,6 +136,9 @@ class LastInchPlanner:
                                      carry_tilt=self.carry_tilt)
         self.follow_checker = MotionChecker(self.robot, follow, self.width, self.held, target=self.target)
         self.tracker = Tracker(self.robot, follow, self.tracking_config)
+        # the held object's margin against everything, for each candidate's transit (built once)
+        self.transit_plain = None if self.transit_held is None else MotionChecker(
+            self.robot, self.cmap, self.width, self.transit_held, target=self.target, carry_tilt=self.carry_tilt)
 
     def plan(self, q_current: np.ndarray, candidates: Iterable[Candidate]) -> MotionPlan:
         """Plan the first of ``candidates`` (shaped tool waypoints, in the order to try them) whose
@@ -164,7 +167,7 @@ class LastInchPlanner:
                 continue
             keep = None if self.transit_held is None else transit_checker(
                 self.robot, self.cmap, self.width, self.held, self.transit_held, (q_current, q_start),
-                target=self.target, carry_tilt=self.carry_tilt)
+                target=self.target, carry_tilt=self.carry_tilt, plain=self.transit_plain)
             path = plan_joint_path(self.checker, q_current, q_start, self.global_config, cancel=self.cancel, keep=keep)
             seconds += path.seconds
             if not path.ok:

@@ -56,18 +56,21 @@ class CheckerPair(StateChecks):
 def transit_checker(robot: Robot, cmap: CollisionMap, width: float, held: tuple[ObjectModel, np.ndarray],
                     padded: tuple[ObjectModel, np.ndarray], ends: Iterable[np.ndarray],
                     target: tuple[ObjectModel, np.ndarray] | None = None, carry_tilt: float | None = None,
-                    ) -> MotionChecker | CheckerPair | None:
+                    plain: MotionChecker | None = None) -> MotionChecker | CheckerPair | None:
     """The checker a held object's transit between ``ends`` (rad) plans with: ``padded`` (the
     held object grown by the margin) against every obstacle but those an end has within the
     margin, ``held`` exactly against those. None where an end touches something with the arm or
     the exact object, or the grown object touches the arm, or more than :data:`MOST_RELAXED`
-    obstacles lie within the margin: no margin helps there."""
+    obstacles lie within the margin: no margin helps there. ``plain``: the caller's checker of
+    ``padded`` against everything (these same arguments), when it plans many transits in one map:
+    building it is most of the cost where no end is near anything."""
     ends = [np.asarray(q, dtype=float) for q in ends]
     obstacles = set(cmap.as_fixtures()) | ({TARGET} if target is not None else set())
     relaxed: list[str] = []
     while True:
-        margin = MotionChecker(robot, cmap.without(relaxed), width, padded,
-                               target=None if TARGET in relaxed else target, carry_tilt=carry_tilt)
+        margin = plain if plain is not None and not relaxed else MotionChecker(
+            robot, cmap.without(relaxed), width, padded, target=None if TARGET in relaxed else target,
+            carry_tilt=carry_tilt)
         touching = next((c for q in ends for c in margin.contacts(q)), None)
         if touching is None:
             break

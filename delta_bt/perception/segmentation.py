@@ -78,6 +78,18 @@ def lateral_width(points: np.ndarray, eye: np.ndarray) -> float:
     return float(np.percentile(spread, 99) - np.percentile(spread, 1))
 
 
+def surface_tolerance(z: np.ndarray, fx: float, baseline: float, floor: float, disparity_px: float) -> np.ndarray:
+    """How far (m) a point seen at depth ``z`` (m, along the optical axis) may lie from the known
+    surface it shows and still be taken as that surface: ``disparity_px`` of stereo disparity's worth
+    of depth there, z^2 / (fx * baseline) per px (the error of stereo depth grows with the square of
+    the distance: 1 px is 4.5 mm at 0.3 m and 12.4 mm at 0.5 m with fx 320 px and a 63 mm baseline),
+    never less than ``floor``. Without a baseline (a depth sensor that is not stereo), ``floor``."""
+    z = np.asarray(z, dtype=float)
+    if baseline <= 0 or fx <= 0:
+        return np.full(z.shape, floor)
+    return np.maximum(floor, disparity_px * z ** 2 / (fx * baseline))
+
+
 #: The top of a cluster is hidden where the pixels just above it show a surface this much (m) nearer.
 HIDING_GAP = 0.03
 
@@ -113,6 +125,11 @@ class ClassicalSegmenter(Segmenter):
         fixtures: the known environment (:class:`delta_bt.world.scene.Fixture`): points within
             ``plane_tolerance`` of one are removed, and a cluster's height is measured from the
             fixture top below it.
+        disparity_tolerance_px: and farther away, points within this much stereo disparity's worth
+            of depth of a fixture (:func:`surface_tolerance`): 1 px is about three standard
+            deviations of the learned stereo's error field (``config/perception.yaml``); a shelf's
+            floor seen 0.5 m away would otherwise leave points 6-15 mm above it, which join a
+            bottle's cluster at its foot and make it twice as wide as the bottle.
         cluster_gap: largest gap (m) between points of one cluster.
     """
 
@@ -120,8 +137,10 @@ class ClassicalSegmenter(Segmenter):
 
     def __init__(self, support_z: float = 0.0, plane_tolerance: float = 0.006, cluster_gap: float = 0.012,
                  stride: int = 2, ambiguity_margin: float = 0.03, centre_weight: float = 0.5,
-                 max_cost: float = 0.6, fixtures: tuple = (), seed: int = 0) -> None:
+                 max_cost: float = 0.6, fixtures: tuple = (), disparity_tolerance_px: float = 1.0,
+                 seed: int = 0) -> None:
         self.max_cost = max_cost
+        self.disparity_tolerance_px = disparity_tolerance_px
         self.support_z = support_z
         self.fixtures = tuple(fixtures)
         self.ambiguity_margin = ambiguity_margin
@@ -139,6 +158,16 @@ class ClassicalSegmenter(Segmenter):
         tops = [f.top_z for f in self.fixtures if f.support and f.top_z <= bottom and f.over_top(centre)]
         return max(tops) if tops else self.support_z
 
+    def _off_known(self, frame, points: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Which ``points`` (base frame; seen at depths ``z``) lie off the known fixtures (or above the
+        support height when none are known) by more than their depth's tolerance
+        (:func:`surface_tolerance`)."""
+        tolerance = surface_tolerance(z, float(frame.K[0, 0]), float(frame.baseline), self.plane_tolerance,
+                                      self.disparity_tolerance_px)
+        if self.fixtures:
+            return fixture_distance(points, self.fixtures) > tolerance
+        return points[:, 2] > self.support_z + tolerance
+
     def candidates(self, frame, depth, target, model) -> list[tuple[float, np.ndarray]]:
         """Every cluster as (cost, mask), best first: how badly it fits ``model``'s size and colour."""
         h, w = depth.shape
@@ -147,10 +176,7 @@ class ClassicalSegmenter(Segmenter):
         v, u = np.mgrid[0:h:s, 0:w:s]
         valid = np.isfinite(depth[::s, ::s]) & (depth[::s, ::s] > 0)
         pixels = np.column_stack([v[valid], u[valid]])
-        if self.fixtures:
-            keep = fixture_distance(points, self.fixtures) > self.plane_tolerance
-        else:
-            keep = points[:, 2] > self.support_z + self.plane_tolerance
+        keep = self._off_known(frame, points, depth[::s, ::s][valid])
         points, pixels = points[keep], pixels[keep]
         if len(points) < 20:
             return []
@@ -206,8 +232,7 @@ class ClassicalSegmenter(Segmenter):
         v, u = np.mgrid[0:depth.shape[0]:s, 0:depth.shape[1]:s]
         valid = np.isfinite(depth[::s, ::s]) & (depth[::s, ::s] > 0) & sampled
         pixels = np.column_stack([v[valid], u[valid]])
-        keep = (fixture_distance(points, self.fixtures) > self.plane_tolerance if self.fixtures
-                else points[:, 2] > self.support_z + self.plane_tolerance)
+        keep = self._off_known(frame, points, depth[::s, ::s][valid])
         if keep.sum() < 30:
             return None
         return self._cost(frame, points[keep], pixels[keep], model, depth.shape, depth)

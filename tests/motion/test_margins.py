@@ -81,6 +81,17 @@ def test_clear_ends_keep_the_margin_everywhere_and_a_touching_end_gets_none(robo
     assert transit_checker(robot, CollisionMap((), (touching,)), 0.07, held, grown, (q_a,)) is None
 
 
+def test_a_callers_plain_margin_checker_is_used_as_it_is_until_an_end_needs_a_margin_dropped(robot, setup):
+    q_a, q_b, held, grown = setup
+    far_map = CollisionMap((), (_wall("far", robot, q_a, held, 0.02),))
+    given = MotionChecker(robot, far_map, 0.07, grown)
+    assert transit_checker(robot, far_map, 0.07, held, grown, (q_a, q_b), plain=given) is given
+    near_map = CollisionMap((), (_wall("near_a", robot, q_a, held, GAP),))
+    mine = MotionChecker(robot, near_map, 0.07, grown)
+    pair = transit_checker(robot, near_map, 0.07, held, grown, (q_a,), plain=mine)
+    assert isinstance(pair, CheckerPair) and pair.relaxed == ("near_a",) and pair.valid(q_a)
+
+
 def test_a_plan_keeps_the_margin_where_the_straight_way_only_grazes(robot, setup):
     q_a, q_b, held, grown = setup
     post = _wall("post", robot, (q_a + q_b) / 2, held, 0.002)  # 2 mm from the bottle half way

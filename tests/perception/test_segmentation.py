@@ -1,0 +1,32 @@
+"""The classical segmenter's geometric rules: which depth points are the known surfaces."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from delta_bt import geometry as geo
+from delta_bt.perception.segmentation import ClassicalSegmenter, surface_tolerance
+from delta_bt.world.scene import Fixture
+
+
+def test_a_known_surface_takes_in_the_depth_error_of_stereo_at_its_distance():
+    # fx 320 px, baseline 63 mm: one pixel of disparity is z^2 / 20.16 m of depth.
+    z = np.array([0.25, 0.3, 0.5, 0.8])
+    tolerance = surface_tolerance(z, 320.0, 0.063, 0.006, 1.0)
+    assert tolerance == pytest.approx([0.006, 0.006, 0.0124, 0.0317], abs=1e-4)  # 3.1 and 4.5 mm: the floor
+    assert surface_tolerance(z, 320.0, 0.063, 0.006, 2.0)[2] == pytest.approx(0.0248, abs=1e-4)
+    assert surface_tolerance(z, 320.0, 0.0, 0.006, 1.0) == pytest.approx([0.006] * 4)  # no stereo: the floor
+
+
+def test_points_a_centimetre_above_a_floor_are_the_floor_far_away_and_an_object_near_by():
+    floor = Fixture("floor", "box", (2.0, 2.0, 0.02), geo.transform(t=[0.0, 0.0, -0.01]), (1, 1, 1, 1), True)
+    segmenter = ClassicalSegmenter(fixtures=(floor,))
+    frame = SimpleNamespace(K=np.array([[320.0, 0, 320], [0, 320.0, 180], [0, 0, 1]]), baseline=0.063)
+    points = np.array([[0.5, 0.0, 0.010], [0.5, 0.0, 0.010], [0.5, 0.0, 0.030]])
+    z = np.array([0.5, 0.3, 0.5])  # the first seen 0.5 m away (12.4 mm tolerance), the second 0.3 m (6 mm)
+    assert segmenter._off_known(frame, points, z).tolist() == [False, True, True]
+    plain = ClassicalSegmenter(fixtures=(floor,), disparity_tolerance_px=0.0)
+    assert plain._off_known(frame, points, z).tolist() == [True, True, True]
+    bare = ClassicalSegmenter(support_z=0.0)  # no fixtures known: the support height
+    assert bare._off_known(frame, points, z).tolist() == [False, True, True]

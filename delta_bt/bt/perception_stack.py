@@ -95,4 +95,5 @@ def build_stack(spec: PerceptionSpec, environment: Environment, oracles: dict[st
     options = {"learned_stereo": {"model": spec.depth_model},
                "sim_learned_stereo": {"scale": spec.depth_error_scale}}.get(spec.depth, {})
     return PerceptionStack(spec, make_depth_estimator(spec.depth, seed=seed, **options), segmenter,
-                           make_pose_estimator(spec.pose), models, mesh_names)
+                           make_pose_estimator(spec.pose, fixtures=tuple(environment.fixtures.values())),
+                           models, mesh_names)

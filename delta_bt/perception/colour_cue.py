@@ -59,6 +59,21 @@ def colour_pixels(rgb: np.ndarray, direction: np.ndarray) -> np.ndarray:
     return _shows(rgb.reshape(-1, 3), direction).reshape(rgb.shape[:2])
 
 
+def body_pixels(rgb: np.ndarray, color) -> np.ndarray | None:
+    """Which pixels (H, W) of the image ``rgb`` (H, W, 3 uint8) show an opaque body of ``color`` (RGB
+    in [0, 1]): its hue (:data:`MAX_HUE_ANGLE`) at no less than half its chroma (shading changes a
+    surface's brightness, not its chromaticity; a paler surface of the same hue, a wooden shelf
+    behind an orange bottle, has less). None for a body without a hue (white, grey)."""
+    direction = _direction(color)
+    if direction is None:
+        return None
+    rgb_ = np.asarray(color, float)
+    chroma = float(np.linalg.norm(rgb_ / max(float(rgb_.sum()), 1e-9) - 1.0 / 3.0))
+    pixels = rgb.reshape(-1, 3).astype(float)
+    norm = np.linalg.norm(pixels / np.maximum(pixels.sum(axis=1), 1.0)[:, None] - 1.0 / 3.0, axis=1)
+    return (_shows(rgb.reshape(-1, 3), direction) & (norm >= 0.5 * chroma)).reshape(rgb.shape[:2])
+
+
 def colour_share(rgb: np.ndarray, mask: np.ndarray, direction: np.ndarray) -> float:
     """The share of ``mask``'s pixels of the image ``rgb`` (H, W, 3 uint8) that show the hue
     ``direction`` (:func:`prompt_colours`); 0 for an empty mask."""

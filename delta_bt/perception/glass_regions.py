@@ -14,6 +14,8 @@ MIN_REGION_PX = 150
 #: difference (m) it allows: the learned-stereo stand-in reads glass about 15 mm off (median), farther
 #: where a glass shows a far background, its wall lies a radius before the axis.
 DEPTH_WEIGHT, DEPTH_TOLERANCE = 1.0, 0.05
+#: A transparent region whose depth falls into parts this far apart (m) is also proposed part by part.
+SPLIT_GAP = 0.03
 
 
 def disk(radius: int) -> np.ndarray:
@@ -113,3 +115,30 @@ def lobes(region: np.ndarray, min_separation: int = 25) -> list[np.ndarray]:
     return [(markers == k) & region for k in range(1, count + 1) if ((markers == k) & region).sum() > MIN_REGION_PX]
 
 
+def split_by_depth(frame, depth: np.ndarray, region: np.ndarray) -> list[np.ndarray]:
+    """``region`` and, when its depth falls into parts more than :data:`SPLIT_GAP` apart (one glass
+    seen through or behind another), each large part as well."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    from delta_bt.perception.cloud import depth_to_points
+
+    s = 2
+    sampled = region[::s, ::s] & np.isfinite(depth[::s, ::s])
+    points = depth_to_points(depth, frame.K, frame.T_base_left, region, stride=s)
+    if len(points) < 40:
+        return [region]
+    pairs = cKDTree(points).query_pairs(SPLIT_GAP, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points),) * 2)
+    count, labels = connected_components(graph, directed=False)
+    v, u = np.nonzero(sampled)
+    parts = [region, *lobes(region)]
+    for label in range(count):
+        members = labels == label
+        if count > 1 and members.mean() > 0.2:
+            part = np.zeros(region.shape, np.uint8)
+            part[v[members] * s, u[members] * s] = 1
+            part = cv2.morphologyEx(cv2.dilate(part, np.ones((s, s), np.uint8)), cv2.MORPH_CLOSE, disk(2))
+            parts.append(part.astype(bool) & region)
+    return parts

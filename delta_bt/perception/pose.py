@@ -66,12 +66,15 @@ class MeshPoseEstimator:
         yaw_hypotheses: yaws tried for objects without rotational symmetry.
         iterations: ICP iterations per hypothesis.
         inlier_distance: distance (m) under which an observed point counts as on the model.
+        fixtures: the known environment: an object placed by its outline alone (no depth) is not
+            compared with the image where a known fixture hides it (a shelf's board across its top).
     """
 
     name = "mesh"
 
     def __init__(self, yaw_hypotheses: int = 8, iterations: int = 25, inlier_distance: float = 0.004,
-                 max_points: int = 1500, seed: int = 0) -> None:
+                 max_points: int = 1500, seed: int = 0, fixtures: tuple = ()) -> None:
+        self.fixtures = tuple(fixtures)
         self.yaw_hypotheses = yaw_hypotheses
         self.iterations = iterations
         self.inlier_distance = inlier_distance
@@ -98,10 +101,11 @@ class MeshPoseEstimator:
         pixel without depth is not hidden (stereo finds no match near the camera's minimum
         range, or where the right camera cannot see). With a known ``support_z`` the object stands on
         it (:func:`standing`)."""
-        outline_only = model.transparent and mask is not None and K is not None and support_z is not None
+        outline_only = mask is not None and K is not None and support_z is not None
         if len(points) < 30 and not outline_only:
             return PoseEstimate(None, 0.0, f"only {len(points)} depth points on the object (need 30)")
-        if len(points) < 30:  # a glass whose pixels have no depth (stereo): its outline alone places it
+        if len(points) < 30:  # pixels without depth (glass; the scene hidden from the right camera by
+            # what the hand holds): the outline alone places it on its known support
             return self._outlined(model, PoseEstimate(geo.transform(t=(0.0, 0.0, support_z)), 0.0), mask, K,
                                   T_base_cam, support_z, depth, hidden, with_start=False)
         if len(points) > self.max_points:
@@ -153,10 +157,20 @@ class MeshPoseEstimator:
                     starts.append(geo.transform(best.T_base_object[:3, :3], foot))
         if not starts:
             return PoseEstimate(None, 0.0, "the mask's foot meets no support and it has no depth")
+        if not with_start and self.fixtures:  # no depth: what a known fixture hides is not the outline's
+            from delta_bt.perception.segmentation import fixture_hidden
+
+            rows, cols = np.nonzero(mask)
+            near = np.zeros(mask.shape, bool)
+            near[max(rows.min() - 60, 0):rows.max() + 60, max(cols.min() - 60, 0):cols.max() + 60] = True
+            axis = starts[0][:3, 3] + [0.0, 0.0, model.height / 2]
+            behind = fixture_hidden(near, K, T_base_cam, axis, self.fixtures)
+            hidden = behind if hidden is None else hidden | behind
         T, overlap = max((align_silhouette(self._model(model)[0], start, mask, K, T_base_cam, hidden)
                           for start in starts), key=lambda found: found[1])
-        # glass: its outline decides (its depth mixes in the background); opaque: both must agree
-        confidence = overlap if model.transparent else min(overlap, best.confidence + 0.2)
+        # glass: its outline decides (its depth mixes in the background); opaque: both must agree,
+        # unless it has no depth to agree with
+        confidence = overlap if model.transparent or not with_start else min(overlap, best.confidence + 0.2)
         return PoseEstimate(T, float(np.clip(confidence, 0.0, 1.0)))
 
     def track(self, model: ObjectModel, points: np.ndarray, T_previous: np.ndarray, T_base_cam: np.ndarray,

@@ -115,6 +115,22 @@ def top_hidden(depth: np.ndarray, pixels: np.ndarray, K: np.ndarray | None = Non
     return len(columns) > 0 and hidden.mean() > 0.5
 
 
+def fixture_hidden(silhouette: np.ndarray, K: np.ndarray, T_base_cam: np.ndarray, axis: np.ndarray,
+                   fixtures: tuple) -> np.ndarray:
+    """The pixels of ``silhouette`` (bool) that a known box fixture hides: their rays, taken to the
+    depth of ``axis`` (base frame, m: the object's axis at half its height), pass through one first
+    (a shelf's top board across a bottle's top)."""
+    rows, cols = np.nonzero(silhouette)
+    out = np.zeros(silhouette.shape, bool)
+    if len(rows) == 0 or not fixtures:
+        return out
+    z = float((np.asarray(axis, float) - T_base_cam[:3, 3]) @ T_base_cam[:3, 2])
+    cam = np.column_stack([(cols - K[0, 2]) / K[0, 0] * z, (rows - K[1, 2]) / K[1, 1] * z, np.full(len(rows), z)])
+    behind = behind_fixtures(geo.apply(T_base_cam, cam), T_base_cam[:3, 3], fixtures)
+    out[rows[behind], cols[behind]] = True
+    return out
+
+
 class ClassicalSegmenter(Segmenter):
     """Support removal and clustering; the cluster whose size (and, for an opaque object, colour)
     best fits the target's mesh wins.

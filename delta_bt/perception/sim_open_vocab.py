@@ -3,7 +3,9 @@
 
 The detector's part, finding the instance the prompt names: for an opaque object, the classical
 segmenter's ranking of the depth clusters off the known fixtures against the named object's
-database model (size and colour; :class:`delta_bt.perception.segmentation.ClassicalSegmenter`); for
+database model (size and colour; :class:`delta_bt.perception.segmentation.ClassicalSegmenter`),
+and where none fits (no depth where what the hand holds hides the scene from the right camera)
+the image's regions of the body's colour, sized as a glass region is; for
 a glass object, the image's transparent regions (the learned-stereo stand-in's network finds them),
 split where their depth or outline shows two objects, each sized in the image against the model
 standing where the region meets a known support; either way, whether a proposal looks like glass
@@ -34,7 +36,7 @@ from delta_bt.perception.glass_regions import (
     disk,
     hull_area,
     in_front,
-    lobes,
+    split_by_depth,
 )
 from delta_bt.perception.outline import image_mask
 from delta_bt.perception.segmentation import ClassicalSegmenter, Segmenter, in_roi
@@ -64,8 +66,6 @@ HIDDEN_REST = 0.5
 #: A glass standing where a region meets its support is judged only when at least this share of its
 #: silhouette lies in the image (a region at the image's edge fits the corner of a large one).
 IN_VIEW = 0.5
-#: A transparent region whose depth falls into parts this far apart (m) is also proposed part by part.
-SPLIT_GAP = 0.03
 
 
 #: Cost of an accepted proposal that shows none of the prompt's colour words, where another shows
@@ -171,14 +171,49 @@ class SimOpenVocabSegmenter(Segmenter):
         else:  # an opaque one is not made of glass: clusters of the pixels that do not look like it
             # (a bottle set down in front of a glass one touches it in depth, the glass's depth
             # spreading along the view, but not in the image's colours)
-            ranked = self.proposals.candidates(frame, np.where(glass, np.nan, depth), target, model)
-        if not ranked:
-            return ranked
-        if not model.transparent:
-            ranked = self._outlined(frame, depth, ranked, model)
+            ranked = self._outlined(frame, depth, self.proposals.candidates(
+                frame, np.where(glass, np.nan, depth), target, model), model)
         wanted = 1.0 if model.transparent else 0.0
-        rescored = [(cost + GLASS_WEIGHT * abs(float(glass[mask].mean()) - wanted), mask) for cost, mask in ranked]
-        return sorted(rescored, key=lambda c: c[0])
+        rescored = sorted(((cost + GLASS_WEIGHT * abs(float(glass[mask].mean()) - wanted), mask)
+                           for cost, mask in ranked), key=lambda c: c[0])
+        if not model.transparent and (not rescored or rescored[0][0] > self.proposals.max_cost):
+            rescored = sorted(rescored + self._body_regions(frame, glass, model, hidden), key=lambda c: c[0])
+        return rescored
+
+    def _body_regions(self, frame, glass: np.ndarray, model, hidden: np.ndarray) -> list[tuple[float, np.ndarray]]:
+        """An opaque object's proposals from the image alone, where no depth cluster fits it (stereo
+        gives no depth where what the hand holds hides the scene from the right camera): each
+        connected region of the pixels that show the body's colour
+        (:func:`delta_bt.perception.colour_cue.body_pixels`), neither glass nor the robot's own,
+        sized in the image against the model standing where the region meets a known support, as
+        a glass region is (:meth:`_silhouettes`, :meth:`_misfit`), less the pixels a known fixture
+        hides there (:func:`delta_bt.perception.segmentation.fixture_hidden`), plus its distance from
+        the image's centre. Empty for a body without a hue (a white mug)."""
+        from delta_bt.perception.colour_cue import body_pixels
+        from delta_bt.perception.segmentation import fixture_hidden
+
+        shows = body_pixels(frame.left, model.spec.color[:3])
+        if shows is None:
+            return []
+        shows = cv2.morphologyEx((shows & ~glass & ~hidden).astype(np.uint8), cv2.MORPH_CLOSE, disk(2))
+        count, labels, stats, _ = cv2.connectedComponentsWithStats(shows, connectivity=8)
+        h, w = shows.shape
+        out = []
+        for label in range(1, count):
+            if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
+                continue
+            region = ndimage.binary_fill_holes(labels == label)
+            for silhouette, base in self._silhouettes(frame, region, model, hidden):
+                axis = np.asarray(base, float) + [0.0, 0.0, model.height / 2]
+                behind = hidden | fixture_hidden(silhouette, frame.K, frame.T_base_left, axis, self.proposals.fixtures)
+                cost = self._misfit(region, silhouette, behind)
+                if cost is None:
+                    continue
+                rows, cols = np.nonzero(region)
+                centre = (rows.mean() - h / 2, cols.mean() - w / 2)
+                cost += self.proposals.centre_weight * float(np.hypot(*centre) / np.hypot(h, w))
+                out.append((float(cost), region))
+        return out
 
     def _outlined(self, frame, depth, ranked, model) -> list[tuple[float, np.ndarray]]:
         """The opaque clusters as the segmenter outlines them on the image (:func:`image_mask`), the
@@ -202,8 +237,9 @@ class SimOpenVocabSegmenter(Segmenter):
 
     def _glass_regions(self, frame, depth, glass, model, hidden, named: np.ndarray | None = None
                        ) -> list[tuple[float, np.ndarray]]:
-        """Each connected transparent region of the image, and its parts (:meth:`_split`), as (cost,
-        mask): how badly its size in the image (box and area) fits ``model`` standing where the region meets a known
+        """Each connected transparent region of the image, and its parts
+        (:func:`delta_bt.perception.glass_regions.split_by_depth`), as (cost, mask): how badly its
+        size in the image (box and area) fits ``model`` standing where the region meets a known
         support (:meth:`_misfit`), and its distance from the image's centre. Where the prompt names
         a colour (``named``: the pixels that show it), also the part of each region that the glass would cover
         standing under a liquid of that colour seen in it (:meth:`_liquid_standing`): a detector
@@ -215,7 +251,7 @@ class SimOpenVocabSegmenter(Segmenter):
             if stats[label, cv2.CC_STAT_AREA] < MIN_REGION_PX:
                 continue
             whole = labels == label
-            hypotheses = [(part, standing, False) for part in self._split(frame, depth, whole)
+            hypotheses = [(part, standing, False) for part in split_by_depth(frame, depth, whole)
                           for standing in self._silhouettes(frame, part, model, hidden)]
             hypotheses += [(whole & standing[0], standing, True)
                            for standing in self._liquid_standing(frame, whole, model, named)]
@@ -280,35 +316,6 @@ class SimOpenVocabSegmenter(Segmenter):
             silhouette = hull_mask(cam, K, region.shape)
             return [(silhouette, base)] if silhouette.sum() >= IN_VIEW * hull_area(cam, K) else []
         return []
-
-    @staticmethod
-    def _split(frame, depth, region: np.ndarray) -> list[np.ndarray]:
-        """``region`` and, when its depth falls into parts more than :data:`SPLIT_GAP` apart (one glass
-        seen through or behind another), each large part as well."""
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-        from scipy.spatial import cKDTree
-
-        from delta_bt.perception.cloud import depth_to_points
-
-        s = 2
-        sampled = region[::s, ::s] & np.isfinite(depth[::s, ::s])
-        points = depth_to_points(depth, frame.K, frame.T_base_left, region, stride=s)
-        if len(points) < 40:
-            return [region]
-        pairs = cKDTree(points).query_pairs(SPLIT_GAP, output_type="ndarray")
-        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points),) * 2)
-        count, labels = connected_components(graph, directed=False)
-        v, u = np.nonzero(sampled)
-        parts = [region, *lobes(region)]
-        for label in range(count):
-            members = labels == label
-            if count > 1 and members.mean() > 0.2:
-                part = np.zeros(region.shape, np.uint8)
-                part[v[members] * s, u[members] * s] = 1
-                part = cv2.morphologyEx(cv2.dilate(part, np.ones((s, s), np.uint8)), cv2.MORPH_CLOSE, disk(2))
-                parts.append(part.astype(bool) & region)
-        return parts
 
     @staticmethod
     def _misfit(region: np.ndarray, silhouette: np.ndarray, hidden: np.ndarray) -> float | None:

@@ -65,6 +65,11 @@ MAX_LOST_FRACTION = 0.2  # of the frames in which the object may be lost (its po
 HAND_CLEARANCE = 0.012  # m: points this close to the hand's bones belong to the hand
 GLASS_PROBABILITY = SimLearnedStereo.GLASS_PROBABILITY  # a pixel is glass past this network probability
 VEIL_PX = 2  # px: how far stereo smears a depth step (the learned-stereo model's edge bleeding)
+#: px: the segmenter's support tolerance in disparity (:func:`delta_bt.perception.segmentation.surface_tolerance`):
+#: none. The demonstration camera (fx 160 px, 0.74 m from the table) has 5 cm of depth per pixel of
+#: disparity there, which would take the lower half of a mug; the parser removes the table itself
+#: (SUPPORT_TOLERANCE).
+DEMO_DISPARITY_PX = 0.0
 HAND_GROW_PX = 4  # px: the hand's pixels around its fitted bones (keypoint noise and edge bleeding)
 HELD_MAX_COST = 2.5  # the size-and-colour misfit a held object's cluster may have (a pick's on the table: 1.5)
 #: The table, the support in the table frame (z = 0 its surface), as the segmenter knows fixtures.
@@ -226,7 +231,7 @@ def _first_estimate(meta, model, frame: StereoFrame, depth: np.ndarray, pose: Me
     hand: a looser size match), standing on the table in a pick."""
     held = meta.skill != "pick"  # in the air, in the hand: what is left of the hand widens its cluster
     mask = ClassicalSegmenter(support_z=0.0, centre_weight=0.0, max_cost=HELD_MAX_COST if held else 1.5,
-                              ambiguity_margin=0.0).mask(
+                              ambiguity_margin=0.0, disparity_tolerance_px=DEMO_DISPARITY_PX).mask(
         frame, depth, meta.object, model)
     if mask is None:
         return PoseEstimate(None, 0.0, f"the '{meta.object}' is not found")
@@ -284,8 +289,8 @@ def _outlined(poses: np.ndarray, held: np.ndarray, scores: list, T_table_cam: np
 
 def _locate(model, frame: StereoFrame, depth: np.ndarray, pose: MeshPoseEstimator, T_table_cam: np.ndarray,
             K: np.ndarray) -> np.ndarray:
-    mask = ClassicalSegmenter(support_z=0.0, centre_weight=0.0, ambiguity_margin=0.0).mask(frame, depth,
-                                                                                           model.name, model)
+    mask = ClassicalSegmenter(support_z=0.0, centre_weight=0.0, ambiguity_margin=0.0,
+                              disparity_tolerance_px=DEMO_DISPARITY_PX).mask(frame, depth, model.name, model)
     if mask is None:
         raise PerceptionError(f"the pour target '{model.name}' is not found in the first frame")
     estimate = pose.estimate(model, depth_to_points(depth, K, T_table_cam, mask), T_table_cam, support_z=0.0,

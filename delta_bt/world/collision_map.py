@@ -157,7 +157,7 @@ def behind_fixtures(points: np.ndarray, origin: np.ndarray, fixtures, margin: fl
         with np.errstate(divide="ignore", invalid="ignore"):
             t1, t2 = (-half - o) / ray, (half - o) / ray  # slab entries and exits, as fractions of the ray
         t1 = np.where(ray == 0.0, np.where(np.abs(o) <= half, -np.inf, np.inf), t1)
-        t2 = np.where(ray == 0.0, np.where(np.abs(o) <= half, np.inf, -np.inf), t2)
+        t2 = np.where(ray == 0.0, np.inf, t2)  # a ray parallel to a slab: inside it throughout, or never
         enter = np.minimum(t1, t2).max(axis=1)
         leave = np.maximum(t1, t2).min(axis=1)
         length = np.linalg.norm(ray, axis=1)

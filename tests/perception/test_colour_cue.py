@@ -53,3 +53,14 @@ def test_the_prompts_colour_re_ranks_accepted_proposals_only():
     grey = np.full_like(image, 120)
     # nothing shows it: by shape alone
     assert segmenter._by_colour(prompt_pixels(grey, "red_cup", COLOURS), ranked) is ranked
+
+
+def test_an_opaque_body_shows_its_hue_at_its_chroma_in_light_and_shade_not_a_paler_surface():
+    from delta_bt.perception.colour_cue import body_pixels
+
+    orange = (0.95, 0.55, 0.10)  # the juice bottle's body
+    image = np.array([[[242, 140, 26], [121, 70, 13],  # lit and shaded: the same chromaticity
+                       [191, 153, 115],  # the shelf's wood: the same hue, a third of the chroma
+                       [128, 128, 128], [20, 12, 2]]], np.uint8)  # grey; too dark to tell
+    assert body_pixels(image, orange).tolist() == [[True, True, False, False, False]]
+    assert body_pixels(image, (0.95, 0.95, 0.95)) is None  # a white body has no hue to find it by

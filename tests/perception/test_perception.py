@@ -1,3 +1,5 @@
+import dataclasses
+
 import cv2
 import numpy as np
 import pytest
@@ -325,3 +327,24 @@ def test_a_glass_half_hidden_behind_another_is_found_by_the_colour_its_prompt_na
     assert (both.astype(bool) & oracle_mask(sim, camera, "red_cup")).any()  # they touch in the image
     assert found.found and np.linalg.norm(found.pose[:2, 3] - cup.T_world_object[:2, 3]) < 0.015
     assert np.linalg.norm(beaker.T_world_object[:2, 3] - cup.T_world_object[:2, 3]) > 0.1
+
+
+def test_an_opaque_object_without_depth_is_found_by_its_colour_and_placed_by_its_outline():
+    # what the hand holds can hide the whole scene from the right camera: the left image shows the
+    # juice bottle, stereo gives none of it depth
+    from delta_bt.perception.pose import MeshPoseEstimator
+    from delta_bt.perception.sim_open_vocab import SimOpenVocabSegmenter
+
+    sim, camera, frame, target = view_of("grocery_stocking", "juice_bottle", 0)
+    fixtures = tuple(sim.scene.fixtures.values())
+    none = np.full(frame.left.shape[:2], np.nan)
+    segmenter = SimOpenVocabSegmenter(fixtures=fixtures, seed=0, errors=dataclasses.replace(
+        SimOpenVocabSegmenter(fixtures=fixtures).errors, miss_opaque=0.0, confusion=0.0))
+    mask = segmenter.mask(frame, none, "juice_bottle", DATABASE["juice_bottle"])
+    truth = oracle_mask(sim, camera, "juice_bottle")
+    assert mask is not None and (mask & truth).sum() / (mask | truth).sum() > 0.8
+    assert segmenter.mask(frame, none, "cola_bottle", DATABASE["cola_bottle"], roi=(0, 0, 40, 40)) is None
+    support = sim.scene.locations[target.location].surface_z
+    placed = MeshPoseEstimator(fixtures=fixtures).estimate(DATABASE["juice_bottle"], np.zeros((0, 3)),
+                                                           frame.T_base_left, support, none, frame.K, mask)
+    assert placed.ok and np.linalg.norm(placed.T_base_object[:2, 3] - target.T_world_object[:2, 3]) < 0.006

@@ -30,3 +30,17 @@ def test_points_a_centimetre_above_a_floor_are_the_floor_far_away_and_an_object_
     assert plain._off_known(frame, points, z).tolist() == [True, True, True]
     bare = ClassicalSegmenter(support_z=0.0)  # no fixtures known: the support height
     assert bare._off_known(frame, points, z).tolist() == [False, True, True]
+
+
+def test_the_pixels_a_known_board_hides_are_those_whose_rays_reach_it_before_the_object():
+    from delta_bt.perception.segmentation import fixture_hidden
+
+    # a camera at the origin looking along the base's +x (its y down); a board from 0.15 to 0.25 m
+    # ahead whose lower face is 0.05 m above the axis: the ray of row v rises (60 - v) / 100 per
+    # metre, so rows above 40 meet it before 0.25 m, short of the object 0.5 m away
+    K = np.array([[100.0, 0, 60], [0, 100.0, 60], [0, 0, 1]])
+    T_base_cam = np.array([[0, 0, 1, 0.0], [-1, 0, 0, 0], [0, -1, 0, 0.0], [0, 0, 0, 1.0]])
+    board = Fixture("board", "box", (0.1, 1.0, 0.45), geo.transform(t=[0.2, 0.0, 0.275]), (1, 1, 1, 1), False)
+    hidden = fixture_hidden(np.ones((120, 120), bool), K, T_base_cam, np.array([0.5, 0.0, 0.0]), (board,))
+    assert hidden[:40].all() and not hidden[41:].any()
+    assert not fixture_hidden(np.ones((120, 120), bool), K, T_base_cam, np.array([0.5, 0.0, 0.0]), ()).any()

@@ -78,3 +78,31 @@ def test_a_mask_of_the_upper_part_only_stands_by_its_top_when_asked():
     by_foot = standing_on_foot(upper, K, T_BASE_CAM, 0.0, 0.02, height=0.2, from_top=False)
     assert np.linalg.norm(by_top[:2] - centre) < 0.004
     assert by_foot[0] > centre[0] + 0.1  # its lowest pixels, taken for a foot, put it far behind
+
+
+def test_an_opaque_object_without_depth_is_placed_by_its_outline_what_a_known_board_hides_left_out():
+    from delta_bt.perception.pose import MeshPoseEstimator, silhouette
+    from delta_bt.world.objects import load_catalogue
+    from delta_bt.world.scene import Fixture
+
+    model = load_catalogue()["cola_bottle"]  # opaque, 215 mm tall
+    T_true = geo.transform(t=(0.62, 0.05, 0.0))
+    samples = MeshPoseEstimator()._model(model)[0]
+    whole = silhouette(samples, T_true, K, T_BASE_CAM, SHAPE, (0, 0, *SHAPE))
+    # a shelf's top board over the bottle (0.23-0.25 m up, 0.55-0.75 m ahead) hides its top from the camera
+    board = Fixture("top", "box", (0.2, 1.0, 0.02), geo.transform(t=(0.65, 0.0, 0.24)), (1, 1, 1, 1), False)
+    from delta_bt.perception.segmentation import fixture_hidden
+
+    mask = whole & ~fixture_hidden(whole, K, T_BASE_CAM, T_true[:3, 3] + [0, 0, model.height / 2], (board,))
+    assert 0.5 < mask.sum() / whole.sum() < 0.95  # the board hides part of it
+    no_depth = np.full(SHAPE, np.nan)  # what the held object hides from the right camera has no depth
+    placed = MeshPoseEstimator(fixtures=(board,)).estimate(model, np.zeros((0, 3)), T_BASE_CAM, support_z=0.0,
+                                                           depth=no_depth, K=K, mask=mask)
+    assert placed.ok and placed.confidence > 0.9
+    assert np.linalg.norm(placed.T_base_object[:2, 3] - T_true[:2, 3]) < 0.004
+    unaware = MeshPoseEstimator().estimate(model, np.zeros((0, 3)), T_BASE_CAM, support_z=0.0, depth=no_depth,
+                                          K=K, mask=mask)
+    # compared with the whole outline, the top the board hides counts against it
+    assert unaware.confidence < placed.confidence - 0.05
+    # with depth points on it, the depth's estimate stands as before: fewer than 30 is none
+    assert MeshPoseEstimator().estimate(model, np.zeros((5, 3)), T_BASE_CAM).reason.startswith("only 5")

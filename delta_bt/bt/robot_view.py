@@ -24,6 +24,7 @@ from delta_bt.bt.views import (
 )
 from delta_bt.perception.cloud import depth_to_points, veil_pixels
 from delta_bt.perception.own_view import hull_mask, own_split
+from delta_bt.perception.segmentation import surface_tolerance
 from delta_bt.world.collision_map import (
     behind_fixtures,
     build_map,
@@ -139,7 +140,7 @@ class RobotView:
         cam = self.robot.camera
         eye = self._eye()
         rng = np.linalg.norm(cloud - eye, axis=1)
-        tolerance = np.maximum(FIXTURE_TOLERANCE, 3 * DISPARITY_SIGMA_PX * rng**2 / (cam.fx * cam.baseline))
+        tolerance = surface_tolerance(rng, cam.fx, cam.baseline, FIXTURE_TOLERANCE, 3 * DISPARITY_SIGMA_PX)
         fixtures = tuple(self.env.fixtures.values())
         keep = (rng <= cam.max_depth) & (fixture_distance(cloud, fixtures) > tolerance)
         keep[keep] &= ~behind_fixtures(cloud[keep], eye, fixtures, tolerance[keep])

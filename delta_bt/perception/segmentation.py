@@ -145,7 +145,10 @@ class ClassicalSegmenter(Segmenter):
             of depth of a fixture (:func:`surface_tolerance`): 1 px is about three standard
             deviations of the learned stereo's error field (``config/perception.yaml``); a shelf's
             floor seen 0.5 m away would otherwise leave points 6-15 mm above it, which join a
-            bottle's cluster at its foot and make it twice as wide as the bottle.
+            bottle's cluster at its foot and make it twice as wide as the bottle. Off (0) by
+            default: at 1 px the grocery check measured 93 % against 87 %, but "Pick up the mug."
+            in the chemical lab at variation 0 then failed (the hand backing away from a mug
+            located where it stands), not yet understood.
         cluster_gap: largest gap (m) between points of one cluster.
     """
 
@@ -153,7 +156,7 @@ class ClassicalSegmenter(Segmenter):
 
     def __init__(self, support_z: float = 0.0, plane_tolerance: float = 0.006, cluster_gap: float = 0.012,
                  stride: int = 2, ambiguity_margin: float = 0.03, centre_weight: float = 0.5,
-                 max_cost: float = 0.6, fixtures: tuple = (), disparity_tolerance_px: float = 1.0,
+                 max_cost: float = 0.6, fixtures: tuple = (), disparity_tolerance_px: float = 0.0,
                  seed: int = 0) -> None:
         self.max_cost = max_cost
         self.disparity_tolerance_px = disparity_tolerance_px

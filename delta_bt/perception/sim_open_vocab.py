@@ -98,11 +98,16 @@ class SimOpenVocabSegmenter(Segmenter):
             objects).
         seed: the error model's seed.
         errors: the error model (default: ``config/perception.yaml``'s ``open_vocab``).
+        image_proposals: where no depth cluster fits an opaque object, propose it from the image's
+            colours (:meth:`_body_regions`). Off by default: measured on grocery only (30/30 at
+            seeds 2000-2029), not yet on the other scenes' sampled instructions.
     """
 
     name = "sim_open_vocab"
 
-    def __init__(self, fixtures: tuple = (), seed: int = 0, errors: SegmentationErrorModel | None = None) -> None:
+    def __init__(self, fixtures: tuple = (), seed: int = 0, errors: SegmentationErrorModel | None = None,
+                 image_proposals: bool = False) -> None:
+        self.image_proposals = image_proposals
         if errors is None:
             from delta_bt.perception.calibration import load_perception_config
 
@@ -176,7 +181,8 @@ class SimOpenVocabSegmenter(Segmenter):
         wanted = 1.0 if model.transparent else 0.0
         rescored = sorted(((cost + GLASS_WEIGHT * abs(float(glass[mask].mean()) - wanted), mask)
                            for cost, mask in ranked), key=lambda c: c[0])
-        if not model.transparent and (not rescored or rescored[0][0] > self.proposals.max_cost):
+        if self.image_proposals and not model.transparent and (not rescored
+                                                                or rescored[0][0] > self.proposals.max_cost):
             rescored = sorted(rescored + self._body_regions(frame, glass, model, hidden), key=lambda c: c[0])
         return rescored
 

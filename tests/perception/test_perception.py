@@ -339,10 +339,12 @@ def test_an_opaque_object_without_depth_is_found_by_its_colour_and_placed_by_its
     fixtures = tuple(sim.scene.fixtures.values())
     none = np.full(frame.left.shape[:2], np.nan)
     segmenter = SimOpenVocabSegmenter(fixtures=fixtures, seed=0, errors=dataclasses.replace(
-        SimOpenVocabSegmenter(fixtures=fixtures).errors, miss_opaque=0.0, confusion=0.0))
+        SimOpenVocabSegmenter(fixtures=fixtures).errors, miss_opaque=0.0, confusion=0.0), image_proposals=True)
     mask = segmenter.mask(frame, none, "juice_bottle", DATABASE["juice_bottle"])
     truth = oracle_mask(sim, camera, "juice_bottle")
     assert mask is not None and (mask & truth).sum() / (mask | truth).sum() > 0.8
+    assert SimOpenVocabSegmenter(fixtures=fixtures, seed=0).mask(frame, none, "juice_bottle",
+                                                                 DATABASE["juice_bottle"]) is None  # off by default
     assert segmenter.mask(frame, none, "cola_bottle", DATABASE["cola_bottle"], roi=(0, 0, 40, 40)) is None
     support = sim.scene.locations[target.location].surface_z
     placed = MeshPoseEstimator(fixtures=fixtures).estimate(DATABASE["juice_bottle"], np.zeros((0, 3)),

@@ -21,14 +21,14 @@ def test_a_known_surface_takes_in_the_depth_error_of_stereo_at_its_distance():
 
 def test_points_a_centimetre_above_a_floor_are_the_floor_far_away_and_an_object_near_by():
     floor = Fixture("floor", "box", (2.0, 2.0, 0.02), geo.transform(t=[0.0, 0.0, -0.01]), (1, 1, 1, 1), True)
-    segmenter = ClassicalSegmenter(fixtures=(floor,))
+    segmenter = ClassicalSegmenter(fixtures=(floor,), disparity_tolerance_px=1.0)
     frame = SimpleNamespace(K=np.array([[320.0, 0, 320], [0, 320.0, 180], [0, 0, 1]]), baseline=0.063)
     points = np.array([[0.5, 0.0, 0.010], [0.5, 0.0, 0.010], [0.5, 0.0, 0.030]])
     z = np.array([0.5, 0.3, 0.5])  # the first seen 0.5 m away (12.4 mm tolerance), the second 0.3 m (6 mm)
     assert segmenter._off_known(frame, points, z).tolist() == [False, True, True]
     plain = ClassicalSegmenter(fixtures=(floor,), disparity_tolerance_px=0.0)
     assert plain._off_known(frame, points, z).tolist() == [True, True, True]
-    bare = ClassicalSegmenter(support_z=0.0)  # no fixtures known: the support height
+    bare = ClassicalSegmenter(support_z=0.0, disparity_tolerance_px=1.0)  # no fixtures known: the support height
     assert bare._off_known(frame, points, z).tolist() == [False, True, True]
 
 
